@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.16)
+project(tribo_rig CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# The hot loops are written for the compiler to vectorise; -march=native lets it use this machine's
+# SIMD. Results are bit-for-bit reproducible on one machine and one build.
+option(TRIBO_NATIVE "Optimise for the build machine's CPU" ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(TRIBO_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rosbag std_msgs geometry_msgs sensor_msgs visualization_msgs message_generation)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+add_message_files(FILES
+  ParticleStates.msg ShakerDrive.msg ShakerState.msg BedCharge.msg ElectrometerReading.msg
+  ContactTypeStats.msg CollisionStats.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs geometry_msgs sensor_msgs
+               visualization_msgs)
+
+# --- the physics core: no ROS -------------------------------------------------------------------
+add_library(tribo_core
+  src/core/contact_law.cpp
+  src/core/shaker.cpp
+  src/core/config.cpp
+  src/core/neighbour_list.cpp
+  src/core/dem.cpp
+  src/core/bed.cpp)
+target_include_directories(tribo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tribo_core PUBLIC yaml-cpp Threads::Threads)
+
+# --- ROS shells: message conversion, the headless runner -----------------------------------------
+add_library(tribo_ros_io src/ros/msg_conversion.cpp src/tools/experiment.cpp)
+target_include_directories(tribo_ros_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+target_link_libraries(tribo_ros_io PUBLIC tribo_core ${catkin_LIBRARIES})
+target_compile_definitions(tribo_ros_io PUBLIC TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
+
+add_executable(tribo_run src/tools/tribo_run.cpp)
+target_link_libraries(tribo_run tribo_ros_io)
+
+add_executable(tribo_bench src/tools/tribo_bench.cpp)
+target_link_libraries(tribo_bench tribo_core)
+target_compile_definitions(tribo_bench PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+install(TARGETS tribo_run tribo_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# --- tests: ctest runs them; scripts/test reports its status -------------------------------------
+option(TRIBO_TESTS "Build the test suite" ON)
+if(TRIBO_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB CORE_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/*_test.cpp)
+  add_executable(test_core ${CORE_TESTS})
+  target_link_libraries(test_core tribo_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_core PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+  file(GLOB TOOL_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/*_test.cpp)
+  add_executable(test_tools ${TOOL_TESTS})
+  target_link_libraries(test_tools tribo_ros_io GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>")
+  add_dependencies(test_tools tribo_run)
+  gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endif()

@@ -1,0 +1,8 @@
+# Charge of the bed and of each wall's account (RIG.md, MODEL.md §5); their sum is zero.
+Header header               # stamp: sim time
+float64 bead_charge         # C, sum of the bead charges
+float64 plate_charge        # C
+float64 side_wall_charge    # C
+float64 lid_charge          # C
+uint32 bead_count           # number of beads
+float64 bed_mass            # kg, mass of the simulated beads

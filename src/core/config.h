@@ -1,0 +1,101 @@
+// Rig configuration (config/rig.yaml, config/charging.yaml): every key checked on load.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/contact_law.h"
+#include "core/shaker.h"
+
+namespace tribo {
+
+// A configuration that cannot run: the message names key, value, allowed range and file.
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ShakerEnvelope {  // what the hardware can do (RIG.md, mini-shaker defaults)
+  double max_amplitude = 3e-3;            // m
+  double min_frequency = 1;               // Hz
+  double max_frequency = 200;             // Hz
+  double max_relative_acceleration = 10;  // Γ = Aω²/g
+};
+
+struct ChargingConfig {  // MODEL.md §5
+  bool enabled = true;
+  double tunnelling_distance = 2e-7;  // δc, m
+  double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
+  double initial_charge = 0;          // q0 per bead, C
+};
+
+struct RigConfig {
+  // MODEL.md §1
+  double bead_diameter = 2e-3;  // m
+  Material bead_material{4.62e10, 0.24, 2500, 4.40};
+  Material box_material{1.3e9, 0.46, 910, 4.90};
+  double box_radius = 0.025;    // m, inner radius of the cylinder
+  double wall_height = 0.05;    // m, height of the side wall above the plate (contact law: infinite)
+  bool lid_enabled = false;
+  double lid_height = 0.03;     // m, lid above the plate's mean position, moving with the box
+  ContactPairProperties bead_bead{0.17, 0.91};
+  ContactPairProperties bead_box{0.23, 0.60};
+  double gravity = 9.81;        // m/s^2, along −z
+
+  // MODEL.md §2
+  double time_step = 1e-6;         // s
+  double neighbour_skin = 5e-4;    // m, Verlet-list skin
+  double max_impact_speed = 0.5;   // m/s, largest impact speed expected, for the time-step check
+
+  // MODEL.md §8
+  double bed_mass = 1e-3;             // kg
+  std::uint64_t seed = 1;
+  double settle_time_max = 2.0;       // s, give up settling after this
+  double settle_speed = 2e-3;         // m/s, settled when the RMS bead speed is below this
+
+  // MODEL.md §3, RIG.md
+  ShakerDrive drive;                  // the drive from t = 0
+  ShakerEnvelope envelope;
+
+  ChargingConfig charging;
+
+  // outputs (rates in Hz of sim time)
+  double particle_states_rate = 50;
+  double shaker_state_rate = 1000;
+  double bed_charge_rate = 100;
+  double collision_stats_rate = 10;
+  double collision_window = 3.0;      // s, moving window of collisions/stats (MODEL.md §6)
+  bool compress_lz4 = false;
+  double duration = 20;               // s of vibration after settling
+
+  std::string source = "(defaults)";  // file(s) it was read from, for messages
+
+  double bead_radius() const { return 0.5 * bead_diameter; }
+  double bead_mass() const;
+  int bead_count() const;             // N = round(m_b / m_particle)
+};
+
+// A value given on a command line or as a launch argument: `key` as in rig.yaml ("bed.mass").
+struct Override {
+  std::string key, value;
+};
+
+// Reads `rig_file` (and `charging_file` when non-empty) over the defaults, then the overrides (keys
+// of rig.yaml), checking every key; throws ConfigError.
+RigConfig load_config(const std::string& rig_file, const std::string& charging_file = "",
+                      const std::vector<Override>& overrides = {});
+
+// Cross-key checks: the bed fits in the box, the time step resolves the stiffest contact, the
+// drive is inside the envelope. Throws ConfigError; returns warnings (one line each).
+std::string validate(const RigConfig& config);
+
+// Largest time step accepted: a fifth of the shortest Hertz contact at max_impact_speed.
+double time_step_limit(const RigConfig& config);
+double shortest_contact_duration(const RigConfig& config);
+
+// Why a drive is outside the envelope (empty when inside).
+std::string envelope_violation(const ShakerEnvelope& envelope, double frequency, double amplitude,
+                               double gravity);
+
+}  // namespace tribo

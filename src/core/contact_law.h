@@ -1,0 +1,145 @@
+// Hertz–Mindlin contact with Tsuji damping (MODEL.md §2): the same law as LAMMPS
+// `pair_style granular hertz/material … tangential mindlin … damping tsuji`.
+#pragma once
+
+#include <cmath>
+
+namespace tribo {
+
+struct Material {
+  double youngs_modulus = 0;  // Pa
+  double poisson_ratio = 0;
+  double density = 0;         // kg/m^3
+  double work_function = 0;   // eV
+};
+
+struct ContactPairProperties {
+  double friction = 0;     // Coulomb coefficient μ
+  double restitution = 0;  // normal restitution e
+};
+
+// Tsuji's restitution → damping prefactor map, with the √2 that MODEL.md §2 fixes.
+inline double tsuji_alpha(double restitution) {
+  // The polynomial fit leaves 4e-4 at e = 1; an elastic contact must have no damping at all.
+  if (restitution >= 1.0) return 0.0;
+  const double e = restitution;
+  const double poly =
+      1.2728 + e * (-4.2783 + e * (11.087 + e * (-22.348 + e * (27.467 + e * (-18.022 + e * 4.8218)))));
+  return std::sqrt(2.0) * poly;
+}
+
+// What a contact law needs of a material pair; the geometry (R_eff, m_eff) comes per contact.
+struct ContactConstants {
+  double youngs_eff = 0;     // E_eff, Pa
+  double shear_eff = 0;      // G_eff, Pa
+  double damping_alpha = 0;  // α(e)
+  double friction = 0;       // μ
+};
+
+// Restitution of a head-on Hertz impact with damping η_n = α sqrt(m_eff (4/3) E_eff a) and F_n ≥ 0.
+// In scaled units (δ = L u, t = T s) the impact obeys u'' = −max(0, u^{3/2} + α u^{1/4} u'), so e
+// depends on α alone, not on speed, size or stiffness.
+double restitution_for_damping(double alpha);
+
+// The α that gives restitution e under the clamped law above. Tsuji's polynomial (MODEL.md §2) gives
+// it only when the damped force may turn attractive: with F_n ≥ 0, its α(0.6) rebounds at 0.633.
+// Solving the scaled impact instead makes the configured e the one a collision produces.
+double damping_for_restitution(double restitution);
+
+inline ContactConstants make_contact_constants(const Material& a, const Material& b,
+                                               const ContactPairProperties& pair) {
+  ContactConstants c;
+  c.youngs_eff = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
+                        (1 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
+  c.shear_eff = 1.0 / (2 * (2 - a.poisson_ratio) * (1 + a.poisson_ratio) / a.youngs_modulus +
+                       2 * (2 - b.poisson_ratio) * (1 + b.poisson_ratio) / b.youngs_modulus);
+  c.damping_alpha = damping_for_restitution(pair.restitution);
+  c.friction = pair.friction;
+  return c;
+}
+
+// Hertz contact duration of a head-on impact at `impact_speed` (m/s): the standard
+// t_c = 2.87 (m_eff² / (R_eff E_eff² v))^(1/5), undamped. Used to judge the time step.
+inline double hertz_contact_duration(const ContactConstants& c, double radius_eff, double mass_eff,
+                                     double impact_speed) {
+  return 2.87 * std::pow(mass_eff * mass_eff /
+                             (radius_eff * c.youngs_eff * c.youngs_eff * impact_speed),
+                         0.2);
+}
+
+struct ContactForce {
+  double fx = 0, fy = 0, fz = 0;  // total force on body i, N
+  double tx = 0, ty = 0, tz = 0;  // tangential part of it, N (for the torques)
+  double normal_force = 0;        // F_n ≥ 0, N
+};
+
+// One contact, one step. n̂ = (nx, ny, nz) is the unit normal from i toward j (or toward the wall);
+// (vx, vy, vz) is the velocity of i's contact point relative to j's:
+// v_i − v_j + (R_i ω_i + R_j ω_j) × n̂. xi is the tangential spring history, updated in place:
+// rotated into the current tangent plane, advanced by v_t dt, rescaled on Coulomb slip.
+inline ContactForce hertz_mindlin(double overlap, double nx, double ny, double nz, double vx,
+                                  double vy, double vz, double radius_eff, double mass_eff,
+                                  const ContactConstants& c, double dt, double& xi_x, double& xi_y,
+                                  double& xi_z) {
+  ContactForce out;
+  const double contact_radius = std::sqrt(radius_eff * overlap);
+  const double normal_stiffness = (4.0 / 3.0) * c.youngs_eff * contact_radius;  // dF/dδ-like, N/m
+  const double damping = c.damping_alpha * std::sqrt(mass_eff * normal_stiffness);  // η_n, kg/s
+
+  // normal component: approach speed is positive while the bodies close in
+  const double approach_speed = vx * nx + vy * ny + vz * nz;
+  double normal_force = normal_stiffness * overlap + damping * approach_speed;
+  if (normal_force < 0) normal_force = 0;  // no attraction
+
+  // tangential slip velocity
+  const double vtx = vx - approach_speed * nx;
+  const double vty = vy - approach_speed * ny;
+  const double vtz = vz - approach_speed * nz;
+
+  // rotate the spring into the current tangent plane, keeping its length
+  const double xi_norm2_old = xi_x * xi_x + xi_y * xi_y + xi_z * xi_z;
+  const double xi_n = xi_x * nx + xi_y * ny + xi_z * nz;
+  xi_x -= xi_n * nx;
+  xi_y -= xi_n * ny;
+  xi_z -= xi_n * nz;
+  const double xi_norm2_new = xi_x * xi_x + xi_y * xi_y + xi_z * xi_z;
+  if (xi_norm2_new > 0) {
+    const double scale = std::sqrt(xi_norm2_old / xi_norm2_new);
+    xi_x *= scale;
+    xi_y *= scale;
+    xi_z *= scale;
+  }
+  xi_x += vtx * dt;
+  xi_y += vty * dt;
+  xi_z += vtz * dt;
+
+  const double tangential_stiffness = 8.0 * c.shear_eff * contact_radius;  // k_t, N/m
+  double ftx = -tangential_stiffness * xi_x - damping * vtx;
+  double fty = -tangential_stiffness * xi_y - damping * vty;
+  double ftz = -tangential_stiffness * xi_z - damping * vtz;
+  const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+  const double coulomb_limit = c.friction * normal_force;
+  if (ft2 > coulomb_limit * coulomb_limit) {
+    // Coulomb slip: cap the force and shorten the spring to match it
+    const double scale = ft2 > 0 ? coulomb_limit / std::sqrt(ft2) : 0.0;
+    ftx *= scale;
+    fty *= scale;
+    ftz *= scale;
+    if (tangential_stiffness > 0) {
+      xi_x = -(ftx + damping * vtx) / tangential_stiffness;
+      xi_y = -(fty + damping * vty) / tangential_stiffness;
+      xi_z = -(ftz + damping * vtz) / tangential_stiffness;
+    }
+  }
+
+  out.normal_force = normal_force;
+  out.tx = ftx;
+  out.ty = fty;
+  out.tz = ftz;
+  out.fx = -normal_force * nx + ftx;
+  out.fy = -normal_force * ny + fty;
+  out.fz = -normal_force * nz + ftz;
+  return out;
+}
+
+}  // namespace tribo

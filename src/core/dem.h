@@ -1,0 +1,94 @@
+// The vibrated bed's mechanics (MODEL.md §1–3): beads, walls moving with the shaker, Hertz–Mindlin
+// contacts, velocity Verlet. No ROS here.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/beads.h"
+#include "core/config.h"
+#include "core/contact_law.h"
+#include "core/neighbour_list.h"
+#include "core/shaker.h"
+
+namespace tribo {
+
+enum Wall : int { kPlate = 0, kSideWall = 1, kLid = 2, kWallCount = 3 };
+
+// The box: a plate at z_p(t), a coaxial cylinder and an optional lid, all moving with the plate.
+struct Box {
+  double radius = 0.025;     // m, inner radius of the side wall
+  bool lid_enabled = false;
+  double lid_height = 0.03;  // m above the plate's mean position
+};
+
+// Per-bead state of the contact with each wall (a bead touches each wall at most once).
+struct WallSlots {
+  std::array<std::vector<double>, kWallCount> xi_x, xi_y, xi_z;  // tangential spring, m
+  std::array<std::vector<double>, kWallCount> contact_area;      // S at the last step, m²
+  void resize(std::size_t n);
+};
+
+class DemSystem {
+ public:
+  explicit DemSystem(const RigConfig& config);
+
+  // Bed building: beads added between steps start with no contact history.
+  void add_bead(double x, double y, double z, double radius);
+  void reset_contacts();  // forget all contact history (e.g. after moving beads by hand)
+
+  void step();  // one velocity-Verlet step of dt
+  void run(std::uint64_t steps) {
+    for (std::uint64_t s = 0; s < steps; ++s) step();
+  }
+
+  Beads& beads() { return beads_; }
+  const Beads& beads() const { return beads_; }
+  // Changing the drive between steps is safe: the next step re-reads the plate.
+  ShakerMotion& shaker() {
+    forces_current_ = false;
+    return shaker_;
+  }
+  const ShakerMotion& shaker() const { return shaker_; }
+  const Box& box() const { return box_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const WallSlots& wall_slots() const { return wall_slots_; }
+
+  double time() const { return time_; }      // s, sim time
+  void set_time(double t);                   // s; the plate follows the shaker at the new time
+  double time_step() const { return dt_; }
+  std::uint64_t step_count() const { return steps_; }
+  double gravity() const { return gravity_; }
+  PlateState plate() const { return plate_; }
+
+  double kinetic_energy() const;           // J, translational + rotational
+  double potential_energy() const;         // J, gravitational, relative to z = 0
+  double rms_speed() const;                // m/s
+
+  // Material-pair constants, for tests and the tools.
+  const ContactConstants& bead_bead() const { return bead_bead_; }
+  const ContactConstants& bead_wall() const { return bead_wall_; }
+
+ private:
+  void compute_forces();
+  void pair_forces();
+  void wall_forces();
+
+  Beads beads_;
+  Box box_;
+  ShakerMotion shaker_;
+  NeighbourList neighbours_;
+  WallSlots wall_slots_;
+  ContactConstants bead_bead_, bead_wall_;
+  double dt_, gravity_, skin_;
+  double bead_density_;  // kg/m^3
+  double max_radius_;    // m, sets the neighbour cut-off
+  bool lists_current_ = false;
+  double time_ = 0;
+  std::uint64_t steps_ = 0;
+  PlateState plate_;
+  bool forces_current_ = false;
+};
+
+}  // namespace tribo

@@ -1,0 +1,159 @@
+#include "core/neighbour_list.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tribo {
+
+void PairSlots::resize(std::size_t n) {
+  for (auto* v : {&xi_x, &xi_y, &xi_z, &contact_area, &charge_moved}) {
+    if (n > v->capacity()) v->reserve(n + n / 2);  // headroom: rebuilds rarely allocate
+    v->resize(n);
+  }
+}
+
+void PairSlots::copy_slot(const PairSlots& o, std::size_t from, std::size_t to) {
+  xi_x[to] = o.xi_x[from];
+  xi_y[to] = o.xi_y[from];
+  xi_z[to] = o.xi_z[from];
+  contact_area[to] = o.contact_area[from];
+  charge_moved[to] = o.charge_moved[from];
+}
+
+void PairSlots::clear_slot(std::size_t to) {
+  xi_x[to] = xi_y[to] = xi_z[to] = 0;
+  contact_area[to] = 0;
+  charge_moved[to] = 0;
+}
+
+void NeighbourList::configure(double max_radius, double skin, double box_radius) {
+  cutoff_ = 2 * max_radius + skin;
+  skin_ = skin;
+  box_radius_ = box_radius;
+}
+
+bool NeighbourList::update(const Beads& b) {
+  const std::size_t n = b.size();
+  if (x0_.size() != n) {
+    rebuild(b);
+    return true;
+  }
+  const double* x = b.x.data();
+  const double* y = b.y.data();
+  const double* z = b.z.data();
+  double max_d2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - x0_[i], dy = y[i] - y0_[i], dz = z[i] - z0_[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  if (max_d2 <= 0.25 * skin_ * skin_) return false;
+  rebuild(b);
+  return true;
+}
+
+void NeighbourList::rebuild(const Beads& b) {
+  ++builds_;
+  const int n = static_cast<int>(b.size());
+  x0_ = b.x;
+  y0_ = b.y;
+  z0_ = b.z;
+
+  // Grid over the box in x, y and over the beads' extent in z; indices are clamped, so a bead far
+  // out lands in a border cell and stays correct (only slower).
+  double zmin = 0, zmax = 0;
+  if (n > 0) {
+    zmin = *std::min_element(b.z.begin(), b.z.end());
+    zmax = *std::max_element(b.z.begin(), b.z.end());
+  }
+  const double lo = -box_radius_ - cutoff_;
+  const int nxy = std::max(1, static_cast<int>(std::floor(2 * (box_radius_ + cutoff_) / cutoff_)));
+  const int nz = std::max(1, std::min(4096, static_cast<int>(std::floor((zmax - zmin) / cutoff_)) + 1));
+  const double inv = 1.0 / cutoff_;
+  auto cell_index = [&](double v, double origin, int count) {
+    int c = static_cast<int>(std::floor((v - origin) * inv));
+    return std::min(std::max(c, 0), count - 1);
+  };
+  const int cells = nxy * nxy * nz;
+  cell_of_.resize(n);
+  // headroom so that a bed that rises or a list that grows rarely allocates during a run
+  if (static_cast<std::size_t>(cells + 1) > cell_first_.capacity()) {
+    cell_first_.reserve(2 * cells + 64 * nxy * nxy);
+    old_first_.reserve(cell_first_.capacity());
+    first.reserve(cell_first_.capacity());
+  }
+  if (neighbour.capacity() < 16 * static_cast<std::size_t>(n)) {
+    neighbour.reserve(16 * static_cast<std::size_t>(n));
+    old_neighbour_.reserve(16 * static_cast<std::size_t>(n));
+  }
+  cell_first_.assign(cells + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const int c = (cell_index(b.z[i], zmin, nz) * nxy + cell_index(b.y[i], lo, nxy)) * nxy +
+                  cell_index(b.x[i], lo, nxy);
+    cell_of_[i] = c;
+    ++cell_first_[c + 1];
+  }
+  for (int c = 0; c < cells; ++c) cell_first_[c + 1] += cell_first_[c];
+  cell_beads_.resize(n);
+  {
+    // counting sort of beads into cells (cell_first_ shifted by one while filling)
+    std::vector<int>& fill = old_first_;  // scratch, overwritten below
+    fill.assign(cell_first_.begin(), cell_first_.end() - 1);
+    for (int i = 0; i < n; ++i) cell_beads_[fill[cell_of_[i]]++] = i;
+  }
+
+  // keep the old list to carry the contact state over
+  std::swap(old_first_, first);
+  std::swap(old_neighbour_, neighbour);
+  std::swap(old_slots_, slots);
+
+  first.resize(n + 1);
+  neighbour.clear();
+  const double cut2 = cutoff_ * cutoff_;
+  for (int i = 0; i < n; ++i) {
+    first[i] = static_cast<int>(neighbour.size());
+    const int c = cell_of_[i];
+    const int cx = c % nxy, cy = (c / nxy) % nxy, cz = c / (nxy * nxy);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int zz = cz + dz;
+      if (zz < 0 || zz >= nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = cy + dy;
+        if (yy < 0 || yy >= nxy) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = cx + dx;
+          if (xx < 0 || xx >= nxy) continue;
+          const int cell = (zz * nxy + yy) * nxy + xx;
+          for (int k = cell_first_[cell]; k < cell_first_[cell + 1]; ++k) {
+            const int j = cell_beads_[k];
+            if (j <= i) continue;
+            const double rx = b.x[j] - b.x[i], ry = b.y[j] - b.y[i], rz = b.z[j] - b.z[i];
+            if (rx * rx + ry * ry + rz * rz < cut2) {
+              if (neighbour.size() == neighbour.capacity()) neighbour.reserve(2 * neighbour.size());
+              neighbour.push_back(j);
+            }
+          }
+        }
+      }
+    }
+    std::sort(neighbour.begin() + first[i], neighbour.end());
+  }
+  first[n] = static_cast<int>(neighbour.size());
+
+  // carry the per-pair state: both lists are sorted per i, so one merge pass finds the survivors
+  slots.resize(neighbour.size());
+  const bool have_old = static_cast<int>(old_first_.size()) == n + 1;
+  for (int i = 0; i < n; ++i) {
+    int k_old = have_old ? old_first_[i] : 0;
+    const int k_old_end = have_old ? old_first_[i + 1] : 0;
+    for (int k = first[i]; k < first[i + 1]; ++k) {
+      const int j = neighbour[k];
+      while (k_old < k_old_end && old_neighbour_[k_old] < j) ++k_old;
+      if (k_old < k_old_end && old_neighbour_[k_old] == j)
+        slots.copy_slot(old_slots_, k_old, k);
+      else
+        slots.clear_slot(k);
+    }
+  }
+}
+
+}  // namespace tribo

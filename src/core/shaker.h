@@ -1,0 +1,56 @@
+// Shaker kinematics (MODEL.md §3): z_p(t) = A(t) sin(θ(t)), θ(t) = θ0 + 2πν (t − t0), with drives that
+// take effect at their t0, phase-continuously, and an optional linear amplitude ramp.
+#pragma once
+
+#include <vector>
+
+namespace tribo {
+
+// "From sim time t0 on: enabled, ν, A, phase at t0, amplitude ramp" (RIG.md, shaker/drive).
+struct ShakerDrive {
+  double t0 = 0;             // s, sim time the drive takes effect
+  bool enabled = true;
+  double frequency = 20;     // Hz
+  double amplitude = 1.5e-3; // m, target amplitude (reached after ramp_duration)
+  double phase = 0;          // rad, phase θ at t0
+  double ramp_duration = 0;  // s, linear ramp from the amplitude in force at t0 to `amplitude`
+};
+
+struct PlateState {
+  double displacement = 0;   // m, z_p
+  double velocity = 0;       // m/s
+  double acceleration = 0;   // m/s^2
+  double frequency = 0;      // Hz
+  double amplitude = 0;      // m, instantaneous A(t)
+  double phase = 0;          // rad, θ(t)
+};
+
+class ShakerMotion {
+ public:
+  ShakerMotion();  // at rest (disabled) from t = −∞
+
+  // Applies `drive` from drive.t0 on; drives must come in non-decreasing t0. The amplitude at t0
+  // of the motion in force becomes the ramp's start, so the displacement stays continuous when the
+  // ramp is non-zero and the phase is continued (see continued()).
+  void apply(const ShakerDrive& drive);
+
+  // A drive that starts at t0 with the phase the current motion has there: the phase-continuous way
+  // to change frequency or amplitude.
+  ShakerDrive continued(double t0, bool enabled, double frequency, double amplitude,
+                        double ramp_duration) const;
+
+  PlateState at(double t) const;
+  const ShakerDrive& drive_at(double t) const;
+  const ShakerDrive& latest() const { return segments_.back().drive; }
+
+ private:
+  struct Segment {
+    ShakerDrive drive;
+    double start_amplitude;  // m, amplitude in force at drive.t0
+  };
+  const Segment& segment_at(double t) const;
+  static PlateState evaluate(const Segment& s, double t);
+  std::vector<Segment> segments_;
+};
+
+}  // namespace tribo

@@ -1,0 +1,89 @@
+#include "ros/msg_conversion.h"
+
+#include <cmath>
+
+namespace tribo {
+
+const char* const kRigFrame = "rig";
+
+ros::Time to_ros_time(double t) { return ros::Time(std::max(t, 0.0)); }
+ros::Time bag_time(double t) { return std::max(to_ros_time(t), ros::TIME_MIN); }
+
+void to_msg(const Beads& b, double t, tribo_rig::ParticleStates& msg) {
+  const std::size_t n = b.size();
+  msg.header.stamp = to_ros_time(t);
+  msg.header.frame_id = kRigFrame;
+  msg.radius.assign(b.radius.begin(), b.radius.end());
+  msg.charge.assign(b.charge.begin(), b.charge.end());
+  msg.position.resize(n);
+  msg.velocity.resize(n);
+  msg.angular_velocity.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    msg.position[i].x = b.x[i];
+    msg.position[i].y = b.y[i];
+    msg.position[i].z = b.z[i];
+    msg.velocity[i].x = b.vx[i];
+    msg.velocity[i].y = b.vy[i];
+    msg.velocity[i].z = b.vz[i];
+    msg.angular_velocity[i].x = b.wx[i];
+    msg.angular_velocity[i].y = b.wy[i];
+    msg.angular_velocity[i].z = b.wz[i];
+  }
+}
+
+void from_msg(const tribo_rig::ParticleStates& msg, Beads& b, double density) {
+  b = Beads();
+  for (std::size_t i = 0; i < msg.position.size(); ++i) {
+    b.add(msg.position[i].x, msg.position[i].y, msg.position[i].z, msg.radius.at(i), density);
+    if (i < msg.velocity.size()) {
+      b.vx[i] = msg.velocity[i].x;
+      b.vy[i] = msg.velocity[i].y;
+      b.vz[i] = msg.velocity[i].z;
+    }
+    if (i < msg.angular_velocity.size()) {
+      b.wx[i] = msg.angular_velocity[i].x;
+      b.wy[i] = msg.angular_velocity[i].y;
+      b.wz[i] = msg.angular_velocity[i].z;
+    }
+    if (i < msg.charge.size()) b.charge[i] = msg.charge[i];
+  }
+}
+
+tribo_rig::ShakerState to_msg(const PlateState& p, double t, double gravity) {
+  tribo_rig::ShakerState msg;
+  msg.header.stamp = to_ros_time(t);
+  msg.header.frame_id = kRigFrame;
+  msg.displacement = p.displacement;
+  msg.velocity = p.velocity;
+  msg.acceleration = p.acceleration;
+  msg.frequency = p.frequency;
+  msg.amplitude = p.amplitude;
+  const double omega = 2 * M_PI * p.frequency;
+  msg.relative_acceleration = gravity > 0 ? p.amplitude * omega * omega / gravity : 0.0;
+  return msg;
+}
+
+tribo_rig::ShakerDrive to_msg(const ShakerDrive& d) {
+  tribo_rig::ShakerDrive msg;
+  msg.header.stamp = to_ros_time(d.t0);
+  msg.header.frame_id = kRigFrame;
+  msg.enabled = d.enabled;
+  msg.frequency = d.frequency;
+  msg.amplitude = d.amplitude;
+  msg.phase = d.phase;
+  msg.ramp_duration = d.ramp_duration;
+  return msg;
+}
+
+ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg) {
+  ShakerDrive d;
+  d.t0 = msg.header.stamp.toSec();
+  d.enabled = msg.enabled;
+  d.frequency = msg.frequency;
+  d.amplitude = msg.amplitude;
+  d.phase = msg.phase;
+  d.ramp_duration = msg.ramp_duration;
+  return d;
+}
+
+}  // namespace tribo

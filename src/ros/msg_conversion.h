@@ -1,0 +1,26 @@
+// Every conversion between core types and tribo_rig messages, in one place.
+#pragma once
+
+#include <tribo_rig/BedCharge.h>
+#include <tribo_rig/ParticleStates.h>
+#include <tribo_rig/ShakerDrive.h>
+#include <tribo_rig/ShakerState.h>
+
+#include "core/beads.h"
+#include "core/shaker.h"
+
+namespace tribo {
+
+extern const char* const kRigFrame;  // "rig": the plate's mean position, z up
+
+// Sim time as ros::Time; ROS cannot stamp a bag entry at 0, so bag entries use bag_time().
+ros::Time to_ros_time(double t);
+ros::Time bag_time(double t);
+
+void to_msg(const Beads& beads, double t, tribo_rig::ParticleStates& msg);
+void from_msg(const tribo_rig::ParticleStates& msg, Beads& beads, double density);
+tribo_rig::ShakerState to_msg(const PlateState& plate, double t, double gravity);
+tribo_rig::ShakerDrive to_msg(const ShakerDrive& drive);
+ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg);
+
+}  // namespace tribo

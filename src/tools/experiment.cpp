@@ -1,0 +1,153 @@
+#include "tools/experiment.h"
+
+#include <rosbag/bag.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "ros/msg_conversion.h"
+
+namespace tribo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Steps between outputs at `rate` Hz of sim time (0: never).
+std::uint64_t interval_steps(double rate, double dt) {
+  if (rate <= 0) return 0;
+  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (rate * dt))));
+}
+
+}  // namespace
+
+RunResult run_experiment(const RunOptions& options) {
+  const RigConfig& config = options.config;
+  RunResult result;
+  DemSystem system(config);
+
+  auto settle_progress = [&](double t) {
+    if (!options.progress) return;
+    static Clock::time_point last = Clock::now();
+    if (seconds_since(last) < 2.0) return;
+    last = Clock::now();
+    std::fprintf(stderr, "[tribo_run] settling: %.3f s of sim time, RMS speed %.2e m/s\n", t,
+                 system.rms_speed());
+  };
+  result.settle = build_settled_bed(system, config, settle_progress);
+  result.beads = static_cast<int>(system.beads().size());
+  std::vector<double> scratch;
+  result.settled = bead_heights(system.beads(), scratch);
+  if (options.progress)
+    std::fprintf(stderr, "[tribo_run] %d beads %s after %.3f s (RMS speed %.2e m/s); vibrating for %.3f s\n",
+                 result.beads, result.settle.settled ? "settled" : "did NOT settle", result.settle.duration,
+                 result.settle.rms_speed, config.duration);
+
+  rosbag::Bag bag;
+  const bool record = !options.bag_path.empty();
+  if (record) {
+    bag.open(options.bag_path, rosbag::bagmode::Write);
+    if (config.compress_lz4) bag.setCompression(rosbag::compression::LZ4);
+  }
+  const double dt = config.time_step;
+  const std::uint64_t total = static_cast<std::uint64_t>(std::llround(config.duration / dt));
+  const std::uint64_t every_states = interval_steps(config.particle_states_rate, dt);
+  const std::uint64_t every_shaker = interval_steps(config.shaker_state_rate, dt);
+  const std::uint64_t every_height = interval_steps(1000.0, dt);
+  tribo_rig::ParticleStates states;
+
+  auto write_outputs = [&](std::uint64_t step) {
+    if (!record) return;
+    const double t = system.time();
+    if (every_shaker && step % every_shaker == 0) {
+      bag.write("shaker/state", bag_time(t), to_msg(system.plate(), t, config.gravity));
+      ++result.messages;
+    }
+    if (every_states && step % every_states == 0) {
+      to_msg(system.beads(), t, states);
+      bag.write("particles/states", bag_time(t), states);
+      ++result.messages;
+    }
+  };
+
+  HeightStats sum;
+  std::uint64_t samples = 0;
+  const Clock::time_point start = Clock::now();
+  Clock::time_point last_progress = start;
+  write_outputs(0);
+  std::uint64_t step = 0;
+  for (; step < total; ++step) {
+    if (options.stop && options.stop->load(std::memory_order_relaxed)) {
+      result.interrupted = true;
+      break;
+    }
+    system.step();
+    write_outputs(step + 1);
+    if ((step + 1) % every_height == 0) {
+      const HeightStats h = bead_heights(system.beads(), scratch);
+      sum.mean += h.mean;
+      sum.p95 += h.p95;
+      sum.max += h.max;
+      ++samples;
+    }
+    if (options.progress && (step & 1023) == 0 && seconds_since(last_progress) >= 2.0) {
+      last_progress = Clock::now();
+      const double wall = seconds_since(start), t = system.time();
+      const double rtf = t / wall;
+      std::fprintf(stderr, "[tribo_run] t = %.3f / %.3f s   real-time factor %.3f   ETA %.0f s\n", t,
+                   config.duration, rtf, (config.duration - t) / rtf);
+    }
+  }
+  result.steps = step;
+  result.wall_seconds = seconds_since(start);
+  result.vibrated = system.time();
+  if (samples) {
+    result.vibrating.mean = sum.mean / samples;
+    result.vibrating.p95 = sum.p95 / samples;
+    result.vibrating.max = sum.max / samples;
+  }
+  if (result.steps && result.beads)
+    result.ns_per_particle_step = 1e9 * result.wall_seconds / (double(result.steps) * result.beads);
+  if (result.wall_seconds > 0) result.real_time_factor = result.vibrated / result.wall_seconds;
+  if (record) bag.close();
+  return result;
+}
+
+std::string summary_yaml(const RunOptions& o, const RunResult& r) {
+  const RigConfig& c = o.config;
+  std::ostringstream s;
+  s.precision(6);
+  s << "# tribo_run summary (SI units; heights are bead-centre heights above the plate's mean position)\n"
+    << "config: \"" << c.source << "\"\n"
+    << "bag: \"" << o.bag_path << "\"\n"
+    << "bed_mass: " << c.bed_mass << "          # kg\n"
+    << "beads: " << r.beads << "\n"
+    << "seed: " << c.seed << "\n"
+    << "frequency: " << c.drive.frequency << "          # Hz\n"
+    << "amplitude: " << c.drive.amplitude << "          # m\n"
+    << "time_step: " << c.time_step << "          # s\n"
+    << "settled: " << (r.settle.settled ? "true" : "false") << "\n"
+    << "settle_time: " << r.settle.duration << "          # s of sim time\n"
+    << "settled_height_mean: " << r.settled.mean << "          # m\n"
+    << "settled_height_p95: " << r.settled.p95 << "          # m (H0)\n"
+    << "duration_requested: " << c.duration << "          # s\n"
+    << "duration_vibrated: " << r.vibrated << "          # s\n"
+    << "interrupted: " << (r.interrupted ? "true" : "false") << "\n"
+    << "height_mean: " << r.vibrating.mean << "          # m, time average\n"
+    << "height_p95: " << r.vibrating.p95 << "          # m, time average of the 95th percentile\n"
+    << "height_max: " << r.vibrating.max << "          # m, time average of the maximum\n"
+    << "delta_height_p95: " << r.vibrating.p95 - r.settled.p95 << "          # m, H - H0\n"
+    << "wall_time: " << r.wall_seconds << "          # s, vibration only\n"
+    << "ns_per_particle_step: " << r.ns_per_particle_step << "\n"
+    << "real_time_factor: " << r.real_time_factor << "\n"
+    << "bag_messages: " << r.messages << "\n";
+  return s.str();
+}
+
+}  // namespace tribo

@@ -1,0 +1,40 @@
+// The headless experiment: build and settle a bed, vibrate it, write the rig topics to a bag. The
+// runner, the tests and the benchmarks share it; the ROS simulator node composes the same core.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "core/bed.h"
+#include "core/config.h"
+
+namespace tribo {
+
+struct RunOptions {
+  RigConfig config;
+  std::string bag_path;        // empty: no bag
+  bool progress = true;        // progress lines on stderr
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end the run early, cleanly
+};
+
+struct RunResult {
+  int beads = 0;
+  SettleReport settle;
+  HeightStats settled;          // the bed before shaking (H0 = settled.p95)
+  HeightStats vibrating;        // time averages over the vibration, sampled every 1 ms
+  double vibrated = 0;          // s of sim time actually vibrated
+  bool interrupted = false;
+  std::uint64_t steps = 0;      // vibration steps
+  double wall_seconds = 0;      // of the vibration alone
+  double ns_per_particle_step = 0;
+  double real_time_factor = 0;  // sim seconds per wall second
+  std::uint64_t messages = 0;   // written to the bag
+};
+
+RunResult run_experiment(const RunOptions& options);
+
+// A short YAML summary of a run (units in the keys' comments).
+std::string summary_yaml(const RunOptions& options, const RunResult& result);
+
+}  // namespace tribo

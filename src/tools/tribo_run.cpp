@@ -1,0 +1,124 @@
+// tribo_run: the headless runner. One process, no ROS master: builds the bed, settles it, vibrates it
+// and writes the rig topics to a bag, with a progress line; Ctrl-C ends the run with a readable bag.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "tools/experiment.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+const char* kUsage =
+    "usage: tribo_run [options]\n"
+    "  --config FILE     rig configuration (default: <package>/config/rig.yaml)\n"
+    "  --charging FILE   charging configuration (default: <package>/config/charging.yaml)\n"
+    "  --bed-mass KG     bed mass in kg (1 g = 0.001; rig.yaml bed.mass)\n"
+    "  --duration S      seconds of vibration after settling (rig.yaml run.duration)\n"
+    "  --seed N          seed of the random bed (rig.yaml bed.seed)\n"
+    "  --set KEY=VALUE   any other rig.yaml key, e.g. --set shaker.amplitude=0.001\n"
+    "  --out DIR         write DIR/run.bag and DIR/summary.yaml (the directory is made)\n"
+    "  --bag FILE        write the bag here instead (summary beside it)\n"
+    "  --lz4             LZ4-compress the bag (rig.yaml output.compression)\n"
+    "  --quiet           no progress lines\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string package = TRIBO_SOURCE_DIR;
+  std::string rig_file = package + "/config/rig.yaml";
+  std::string charging_file = package + "/config/charging.yaml";
+  std::string out_dir, bag_path;
+  bool quiet = false;
+  std::vector<tribo::Override> overrides;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "tribo_run: %s needs a value\n%s", arg.c_str(), kUsage);
+        std::exit(2);
+      }
+      return argv[++a];
+    };
+    if (arg == "--help" || arg == "-h") { std::fputs(kUsage, stdout); return 0; }
+    else if (arg == "--config") rig_file = value();
+    else if (arg == "--charging") charging_file = value();
+    else if (arg == "--bed-mass") overrides.push_back({"bed.mass", value()});
+    else if (arg == "--duration") overrides.push_back({"run.duration", value()});
+    else if (arg == "--seed") overrides.push_back({"bed.seed", value()});
+    else if (arg == "--lz4") overrides.push_back({"output.compression", "lz4"});
+    else if (arg == "--set") {
+      const std::string kv = value();
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::fprintf(stderr, "tribo_run: --set takes KEY=VALUE, got '%s'\n", kv.c_str());
+        return 2;
+      }
+      overrides.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+    }
+    else if (arg == "--out") out_dir = value();
+    else if (arg == "--bag") bag_path = value();
+    else if (arg == "--quiet") quiet = true;
+    else {
+      std::fprintf(stderr, "tribo_run: unknown option '%s'\n%s", arg.c_str(), kUsage);
+      return 2;
+    }
+  }
+
+  tribo::RunOptions options;
+  try {
+    options.config = tribo::load_config(rig_file, charging_file, overrides);
+    const std::string warnings = tribo::validate(options.config);
+    if (!warnings.empty() && !quiet) std::fputs(warnings.c_str(), stderr);
+  } catch (const tribo::ConfigError& e) {
+    std::fprintf(stderr, "tribo_run: configuration refused: %s\n", e.what());
+    return 1;
+  }
+
+  std::string summary_path;
+  if (bag_path.empty() && !out_dir.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(out_dir, error);
+    if (error) {
+      std::fprintf(stderr, "tribo_run: cannot make the output directory %s: %s\n", out_dir.c_str(),
+                   error.message().c_str());
+      return 1;
+    }
+    bag_path = out_dir + "/run.bag";
+  }
+  if (!bag_path.empty()) {
+    const auto slash = bag_path.rfind('/');
+    summary_path = (slash == std::string::npos ? std::string(".") : bag_path.substr(0, slash)) + "/summary.yaml";
+  }
+  options.bag_path = bag_path;
+  options.progress = !quiet;
+  options.stop = &g_stop;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  tribo::RunResult result;
+  try {
+    result = tribo::run_experiment(options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tribo_run: run failed: %s\n", e.what());
+    return 1;
+  }
+  const std::string summary = tribo::summary_yaml(options, result);
+  if (!summary_path.empty()) {
+    std::ofstream(summary_path) << summary;
+    std::fprintf(stderr, "[tribo_run] %s: bag %s, summary %s\n",
+                 result.interrupted ? "interrupted, bag closed" : "done", bag_path.c_str(),
+                 summary_path.c_str());
+  } else {
+    std::fputs(summary.c_str(), stdout);
+  }
+  return result.interrupted ? 130 : 0;
+}

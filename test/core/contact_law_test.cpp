@@ -1,0 +1,162 @@
+// MODEL.md §2: Hertz–Mindlin with Tsuji damping, checked law by law.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/bed.h"
+#include "core/contact_law.h"
+#include "rig_fixture.h"
+
+namespace tribo {
+namespace {
+
+using testing::quiet_rig;
+using testing::run_until;
+
+// Head-on bead–plate impact in zero gravity: rebound speed / impact speed.
+double plate_restitution(const RigConfig& c, double speed) {
+  DemSystem s(c);
+  s.add_bead(0, 0, c.bead_radius() + 1e-7, c.bead_radius());
+  s.beads().vz[0] = -speed;
+  // run through the contact, until the bead no longer touches and moves away
+  run_until(s, 0.01, [&] { return s.time() > 1e-6 && s.wall_slots().contact_area[kPlate][0] == 0 && s.beads().vz[0] > 0; });
+  return s.beads().vz[0] / speed;
+}
+
+// Head-on bead–bead impact in zero gravity: separation speed / approach speed.
+double pair_restitution(const RigConfig& c, double speed) {
+  DemSystem s(c);
+  const double r = c.bead_radius();
+  s.add_bead(0, 0, 0.01, r);
+  s.add_bead(0, 0, 0.01 + 2 * r + 1e-7, r);
+  s.beads().vz[0] = speed / 2;
+  s.beads().vz[1] = -speed / 2;
+  run_until(s, 0.01, [&] { return s.time() > 1e-6 && s.neighbours().slots.contact_area[0] == 0 && s.beads().vz[0] < 0; });
+  return (s.beads().vz[1] - s.beads().vz[0]) / speed;
+}
+
+class RestitutionTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(RestitutionTest, BeadPlateReboundsWithConfiguredRestitution) {
+  RigConfig c = quiet_rig();
+  c.gravity = 0;
+  const double speed = GetParam();
+  const double e = plate_restitution(c, speed);
+  EXPECT_NEAR(e, c.bead_box.restitution, 0.02 * c.bead_box.restitution) << "impact at " << speed << " m/s";
+}
+
+TEST_P(RestitutionTest, BeadBeadReboundsWithConfiguredRestitution) {
+  RigConfig c = quiet_rig();
+  c.gravity = 0;
+  const double speed = GetParam();
+  const double e = pair_restitution(c, speed);
+  EXPECT_NEAR(e, c.bead_bead.restitution, 0.02 * c.bead_bead.restitution) << "impact at " << speed << " m/s";
+}
+
+INSTANTIATE_TEST_SUITE_P(ImpactSpeeds, RestitutionTest, ::testing::Values(0.05, 0.1, 0.3, 0.7, 1.0, 1.5, 2.0));
+
+TEST(RestitutionTest, OtherRestitutionsAreReproducedToo) {
+  // the damping comes from solving the impact, so any e in (0, 1) must come back (at a step fine
+  // enough that discretisation does not blur strong damping)
+  for (double e : {0.3, 0.5, 0.75, 0.95}) {
+    RigConfig c = quiet_rig();
+    c.gravity = 0;
+    c.time_step = 5e-8;
+    c.bead_box.restitution = e;
+    c.bead_bead.restitution = e;
+    EXPECT_NEAR(plate_restitution(c, 0.5), e, 0.02 * e) << "bead-plate, e = " << e;
+    EXPECT_NEAR(pair_restitution(c, 0.5), e, 0.02 * e) << "bead-bead, e = " << e;
+  }
+}
+
+TEST(ContactDurationTest, HertzImpactLastsTheClassicalDuration) {
+  // undamped Hertz: t_c = 2.87 (m_eff² / (R_eff E_eff² v))^(1/5)
+  RigConfig c = quiet_rig();
+  c.gravity = 0;
+  c.bead_box.restitution = 1.0;
+  c.time_step = 1e-8;
+  const double speed = 0.5;
+  DemSystem s(c);
+  s.add_bead(0, 0, c.bead_radius() + 1e-9, c.bead_radius());
+  s.beads().vz[0] = -speed;
+  double start = -1;
+  run_until(s, 0.01, [&] {
+    const bool touching = s.wall_slots().contact_area[kPlate][0] > 0;
+    if (touching && start < 0) start = s.time();
+    return start >= 0 && !touching;
+  });
+  const double expected = hertz_contact_duration(s.bead_wall(), c.bead_radius(), c.bead_mass(), speed);
+  EXPECT_NEAR(s.time() - start, expected, 0.01 * expected);
+}
+
+TEST(TangentialForceTest, NeverExceedsCoulombLimit) {
+  // random loading histories: |F_t| ≤ μ F_n after every call, and slip holds it at the limit
+  Material glass{4.62e10, 0.24, 2500, 4.4};
+  ContactConstants cc = make_contact_constants(glass, glass, {0.17, 0.91});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int slipping = 0;
+  for (int history = 0; history < 200; ++history) {
+    double xi_x = 0, xi_y = 0, xi_z = 0;
+    double overlap = 1e-7;
+    for (int step = 0; step < 500; ++step) {
+      overlap = std::max(1e-9, overlap + 2e-8 * u(rng));
+      double nx = u(rng) * 0.05, ny = u(rng) * 0.05, nz = 1;
+      const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+      nx /= norm; ny /= norm; nz /= norm;
+      const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, 0.5 * u(rng), 0.5 * u(rng), 0.05 * u(rng),
+                                           5e-4, 5.2e-6, cc, 1e-6, xi_x, xi_y, xi_z);
+      const double ft = std::sqrt(f.tx * f.tx + f.ty * f.ty + f.tz * f.tz);
+      ASSERT_LE(ft, cc.friction * f.normal_force * (1 + 1e-12) + 1e-300)
+          << "history " << history << " step " << step;
+      ASSERT_GE(f.normal_force, 0.0) << "F_n must not attract";
+      if (ft > 0.999 * cc.friction * f.normal_force && f.normal_force > 0) ++slipping;
+    }
+  }
+  EXPECT_GT(slipping, 0) << "the histories never reached Coulomb slip: the test would not see a broken cap";
+}
+
+TEST(FrictionTest, SlidingBeadDeceleratesAtMuGThenRollsAtFiveSeventhsSpeed) {
+  RigConfig c = quiet_rig();
+  c.time_step = 2e-7;  // a resting contact with the soft plate: resolve it well
+  const double r = c.bead_radius();
+  DemSystem s(c);
+  s.add_bead(0, 0, r, r);
+  // let it come to rest on the plate first
+  run_until(s, 0.02, [] { return false; });
+  const double v0 = 0.2;
+  s.beads().x[0] = -0.02;
+  s.beads().vx[0] = v0;
+  const double mu_g = c.bead_box.friction * c.gravity;
+  const double slip_time = 2 * v0 / (7 * mu_g);  // until v = (5/7) v0
+  // deceleration over the first half of the slip
+  const double t0 = s.time();
+  run_until(s, 0.5 * slip_time, [] { return false; });
+  const double decel = (v0 - s.beads().vx[0]) / (s.time() - t0);
+  EXPECT_NEAR(decel, mu_g, 0.02 * mu_g);
+  // rolling without slipping afterwards
+  run_until(s, slip_time, [] { return false; });
+  EXPECT_NEAR(s.beads().vx[0], 5.0 / 7.0 * v0, 0.02 * 5.0 / 7.0 * v0);
+  EXPECT_NEAR(s.beads().vx[0], s.beads().wy[0] * r, 0.02 * s.beads().vx[0]) << "v = ω R when rolling";
+}
+
+TEST(DropTest, BeadReboundsToRestitutionSquaredTimesHeight) {
+  RigConfig c = quiet_rig();
+  const double r = c.bead_radius(), h = 0.01;
+  DemSystem s(c);
+  s.add_bead(0, 0, r + h, r);
+  // fall, bounce, and find the apex of the first rebound
+  bool bounced = false;
+  double apex = 0;
+  run_until(s, 1.0, [&] {
+    if (s.wall_slots().contact_area[kPlate][0] > 0) bounced = true;
+    if (bounced && s.beads().vz[0] > 0) apex = std::max(apex, s.beads().z[0] - r);
+    return bounced && s.beads().vz[0] < 0 && s.wall_slots().contact_area[kPlate][0] == 0;
+  });
+  const double e = c.bead_box.restitution;
+  EXPECT_NEAR(apex, e * e * h, 0.02 * e * e * h);
+}
+
+}  // namespace
+}  // namespace tribo

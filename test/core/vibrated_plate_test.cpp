@@ -1,0 +1,127 @@
+// MODEL.md §2–3: a single bead on the vibrating plate (the bouncing ball).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/dem.h"
+#include "rig_fixture.h"
+
+namespace tribo {
+namespace {
+
+using testing::quiet_rig;
+using testing::run_until;
+
+// A bead at rest on the plate, moved down with it to the plate's lowest point −A, where the drive of
+// drive_with_gamma() starts at rest.
+DemSystem resting_bead(const RigConfig& c, double amplitude) {
+  DemSystem s(c);
+  s.add_bead(0, 0, c.bead_radius(), c.bead_radius());
+  run_until(s, 0.05, [] { return false; });  // settle onto the plate
+  s.beads().z[0] -= amplitude;
+  s.set_time(0);
+  return s;
+}
+
+// Starts at phase −π/2, the plate at its lowest and at rest: no velocity jump that would kick the
+// bead off (a start at phase 0 hits a resting bead at Aω).
+ShakerDrive drive_with_gamma(const RigConfig& c, double gamma, double frequency) {
+  ShakerDrive d;
+  d.t0 = 0;
+  d.phase = -M_PI / 2;
+  d.frequency = frequency;
+  const double omega = 2 * M_PI * frequency;
+  d.amplitude = gamma * c.gravity / (omega * omega);
+  return d;
+}
+
+TEST(VibratedPlateTest, BelowGammaOneTheBeadNeverLeavesThePlate) {
+  RigConfig c = quiet_rig();
+  for (double gamma : {0.5, 0.9}) {
+    const ShakerDrive d = drive_with_gamma(c, gamma, 20);
+    DemSystem s = resting_bead(c, d.amplitude);
+    s.shaker().apply(d);
+    bool left = false;
+    run_until(s, 0.2, [&] {  // four periods
+      if (s.wall_slots().contact_area[kPlate][0] == 0) left = true;
+      return left;
+    });
+    EXPECT_FALSE(left) << "Gamma = " << gamma << ": the bead left the plate at t = " << s.time();
+  }
+}
+
+TEST(VibratedPlateTest, AboveGammaOneTheBeadTakesOffWherePlateDeceleratesFasterThanG) {
+  RigConfig c = quiet_rig();
+  const double frequency = 20, period = 1 / frequency;
+  for (double gamma : {1.5, 2.41, 4.0}) {
+    const ShakerDrive d = drive_with_gamma(c, gamma, frequency);
+    DemSystem s = resting_bead(c, d.amplitude);
+    s.shaker().apply(d);
+    ASSERT_TRUE(run_until(s, period, [&] { return s.wall_slots().contact_area[kPlate][0] == 0; }))
+        << "no take-off in the first period at Gamma = " << gamma;
+    // first time the plate's downward acceleration exceeds g: sin θ = 1/Γ, θ = ωt − π/2
+    const double expected = (std::asin(1 / gamma) + M_PI / 2) / (2 * M_PI * frequency);
+    EXPECT_NEAR(s.time(), expected, 0.01 * period) << "Gamma = " << gamma;
+  }
+}
+
+TEST(VibratedPlateTest, ApexNeverExceedsTheHighestPossibleBounce) {
+  RigConfig c = quiet_rig();
+  const double frequency = 20, omega = 2 * M_PI * frequency;
+  for (double gamma : {2.41, 4.0}) {
+    const ShakerDrive d = drive_with_gamma(c, gamma, frequency);
+    DemSystem s = resting_bead(c, d.amplitude);
+    s.shaker().apply(d);
+    const double e = c.bead_box.restitution, a = d.amplitude;
+    // the bead leaves at most A above the mean plate, at most (1+e)/(1-e) A ω fast
+    const double bound = a + a * a * omega * omega / (2 * c.gravity) * std::pow((1 + e) / (1 - e), 2);
+    double apex = 0;
+    run_until(s, 2.0, [&] {
+      apex = std::max(apex, s.beads().z[0] - c.bead_radius());
+      return false;
+    });
+    EXPECT_LE(apex, bound) << "Gamma = " << gamma;
+    EXPECT_GT(apex, a) << "Gamma = " << gamma << ": the bead should bounce above the plate's top";
+  }
+}
+
+TEST(EnergyTest, ElasticFrictionlessBeadsKeepTheirEnergy) {
+  // e = 1, μ = 0, static walls: total energy (kinetic + gravitational) between collisions
+  RigConfig c = quiet_rig();
+  c.bead_bead = {0.0, 1.0};
+  c.bead_box = {0.0, 1.0};
+  c.time_step = 1e-6;
+  DemSystem s(c);
+  const double r = c.bead_radius();
+  const double xs[] = {-0.006, -0.002, 0.002, 0.006, 0.0};
+  for (int i = 0; i < 5; ++i) {
+    s.add_bead(xs[i], 0.001 * i, 0.004 + 0.003 * i, r);
+    s.beads().vx[i] = (i % 2 ? -0.3 : 0.3);
+    s.beads().vy[i] = 0.1 * (i - 2);
+    s.beads().vz[i] = -0.2;
+  }
+  auto free_flight = [&] {
+    for (double a : s.neighbours().slots.contact_area) if (a > 0) return false;
+    for (int w = 0; w < kWallCount; ++w)
+      for (double a : s.wall_slots().contact_area[w]) if (a > 0) return false;
+    return true;
+  };
+  s.step();
+  const double e0 = s.kinetic_energy() + s.potential_energy();
+  double worst = 0;
+  int checks = 0;
+  std::uint64_t contacts = s.neighbours().builds();
+  for (int k = 0; k < 100000; ++k) {
+    s.step();
+    if (free_flight()) {
+      worst = std::max(worst, std::abs(s.kinetic_energy() + s.potential_energy() - e0) / e0);
+      ++checks;
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_GT(checks, 1000);
+  EXPECT_GT(s.neighbours().builds(), contacts) << "the beads should have moved and collided";
+}
+
+}  // namespace
+}  // namespace tribo

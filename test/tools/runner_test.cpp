@@ -1,0 +1,117 @@
+// The headless runner's promises: the rig topics in the bag, the same seed gives the same bag, a
+// refused configuration exits non-zero with its message, and Ctrl-C leaves a readable bag.
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <string>
+
+#include <tribo_rig/ParticleStates.h>
+#include <tribo_rig/ShakerState.h>
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "tribo_runner_" + name + "_" + std::to_string(getpid());
+  std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+  return d;
+}
+
+// Runs tribo_run with `args`; returns the exit status and fills `output` (stdout + stderr).
+int run(const std::string& args, std::string* output = nullptr) {
+  const std::string cmd = std::string(TRIBO_RUN_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) text.append(buf, n);
+  const int status = pclose(p);
+  if (output) *output = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+const char* kShort = "--duration 0.05 --set bed.settle_time_max=0.2 --quiet";
+
+TEST(RunnerTest, BagHoldsTheRigTopicsAtTheirRates) {
+  const std::string dir = temp_dir("topics");
+  ASSERT_EQ(run(std::string(kShort) + " --out " + dir), 0);
+  rosbag::Bag bag(dir + "/run.bag");
+  rosbag::View states(bag, rosbag::TopicQuery("particles/states"));
+  rosbag::View shaker(bag, rosbag::TopicQuery("shaker/state"));
+  // 0.05 s at 50 Hz and 1 kHz, both including t = 0
+  EXPECT_EQ(states.size(), 3u);
+  EXPECT_EQ(shaker.size(), 51u);
+  for (const rosbag::MessageInstance& m : states) {
+    auto msg = m.instantiate<tribo_rig::ParticleStates>();
+    ASSERT_TRUE(msg);
+    EXPECT_EQ(msg->position.size(), 95u);
+    EXPECT_EQ(msg->header.frame_id, "rig");
+  }
+  double last_displacement = 0;
+  for (const rosbag::MessageInstance& m : shaker) {
+    auto msg = m.instantiate<tribo_rig::ShakerState>();
+    ASSERT_TRUE(msg);
+    EXPECT_NEAR(msg->displacement, 1.5e-3 * std::sin(2 * M_PI * 20 * msg->header.stamp.toSec()), 1e-12);
+    last_displacement = msg->displacement;
+  }
+  EXPECT_NE(last_displacement, 0.0);
+  const std::string summary = slurp(dir + "/summary.yaml");
+  EXPECT_NE(summary.find("beads: 95"), std::string::npos) << summary;
+}
+
+TEST(RunnerTest, SameSeedGivesAnIdenticalBag) {
+  const std::string a = temp_dir("seed_a"), b = temp_dir("seed_b"), c = temp_dir("seed_c");
+  ASSERT_EQ(run(std::string(kShort) + " --seed 5 --bag " + a + "/run.bag"), 0);
+  ASSERT_EQ(run(std::string(kShort) + " --seed 5 --bag " + b + "/run.bag"), 0);
+  ASSERT_EQ(run(std::string(kShort) + " --seed 6 --bag " + c + "/run.bag"), 0);
+  const std::string bag_a = slurp(a + "/run.bag");
+  EXPECT_GT(bag_a.size(), 10000u);
+  EXPECT_TRUE(bag_a == slurp(b + "/run.bag")) << "same seed, different bags";
+  EXPECT_FALSE(bag_a == slurp(c + "/run.bag")) << "another seed should give another bag";
+}
+
+TEST(RunnerTest, RefusedConfigurationExitsNonZeroWithItsMessage) {
+  std::string out;
+  EXPECT_EQ(run("--set shaker.amplitude=0.01 --quiet", &out), 1);
+  EXPECT_NE(out.find("shaker.amplitude = 0.01"), std::string::npos) << out;
+  EXPECT_EQ(run("--bed-mass lots --quiet", &out), 1);
+  EXPECT_NE(out.find("bed.mass = lots"), std::string::npos) << out;
+  EXPECT_EQ(run("--no-such-option", &out), 2);
+  EXPECT_NE(out.find("unknown option"), std::string::npos) << out;
+}
+
+TEST(RunnerTest, InterruptedRunLeavesAReadableBag) {
+  const std::string dir = temp_dir("sigint");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(TRIBO_RUN_BIN, TRIBO_RUN_BIN, "--duration", "100", "--quiet", "--set", "bed.settle_time_max=0.2",
+          "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // wait until the bag holds some vibration, then interrupt as Ctrl-C does
+  const std::string bag_path = dir + "/run.bag";
+  for (int i = 0; i < 600 && slurp(bag_path).size() < 2000000; ++i) usleep(100000);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  rosbag::Bag bag(bag_path);  // throws if the bag was not closed properly
+  rosbag::View all(bag);
+  EXPECT_GT(all.size(), 10u);
+  EXPECT_NE(slurp(dir + "/summary.yaml").find("interrupted: true"), std::string::npos);
+}
+
+}  // namespace
