@@ -77,8 +77,17 @@ SettleReport settle(DemSystem& system, const RigConfig& config,
   const double fall_time = config.gravity > 0 ? std::sqrt(2 * std::max(top, 0.0) / config.gravity) : 0;
   const double t_start = system.time();
   const std::uint64_t chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / system.time_step()));
+  Beads& beads = system.beads();
   while (true) {
     system.run(chunk);
+    // Without rolling resistance a bead rolling on the plate never stops: once the beads have had
+    // time to land, settling (preparation only, never the measured run) damps all motion with a
+    // 10 ms time constant.
+    if (system.time() - t_start > fall_time) {
+      const double keep = std::exp(-static_cast<double>(chunk) * system.time_step() / 0.01);
+      for (auto* v : {&beads.vx, &beads.vy, &beads.vz, &beads.wx, &beads.wy, &beads.wz})
+        for (double& c : *v) c *= keep;
+    }
     report.steps += chunk;
     report.duration = system.time() - t_start;
     report.rms_speed = system.rms_speed();

@@ -40,7 +40,7 @@ struct SettleReport {
 };
 
 // Runs the bed with the shaker off until the RMS bead speed is below config.settle_speed (after the
-// beads had time to fall), or config.settle_time_max. `progress(sim_time)` is called now and then.
+// beads had time to fall, with a viscous quench from then on), or config.settle_time_max. `progress(sim_time)` is called now and then.
 SettleReport settle(DemSystem& system, const RigConfig& config,
                     const std::function<void(double)>& progress = nullptr);
 

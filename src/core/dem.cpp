@@ -48,6 +48,36 @@ void DemSystem::set_time(double t) {
   forces_current_ = false;
 }
 
+namespace {
+
+// v += (h/2) F/m and ω += (h/2) T/I, then (drift) x += h v. Flat arrays, no aliasing: vectorised.
+void kick(std::size_t n, double half, double* __restrict vx, double* __restrict vy, double* __restrict vz,
+          double* __restrict wx, double* __restrict wy, double* __restrict wz, const double* __restrict fx,
+          const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+          const double* __restrict ty, const double* __restrict tz, const double* __restrict inv_mass,
+          const double* __restrict inv_inertia) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = half * inv_mass[i], b = half * inv_inertia[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
+    wx[i] += b * tx[i];
+    wy[i] += b * ty[i];
+    wz[i] += b * tz[i];
+  }
+}
+
+void drift(std::size_t n, double h, double* __restrict x, double* __restrict y, double* __restrict z,
+           const double* __restrict vx, const double* __restrict vy, const double* __restrict vz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] += h * vx[i];
+    y[i] += h * vy[i];
+    z[i] += h * vz[i];
+  }
+}
+
+}  // namespace
+
 void DemSystem::step() {
   const std::size_t n = beads_.size();
   if (!lists_current_) reset_contacts();
@@ -55,40 +85,18 @@ void DemSystem::step() {
     plate_ = shaker_.at(time_);  // the drive may have changed since the last step
     compute_forces();
   }
-  const double h = dt_, half = 0.5 * dt_;
-  double* x = beads_.x.data(); double* y = beads_.y.data(); double* z = beads_.z.data();
-  double* vx = beads_.vx.data(); double* vy = beads_.vy.data(); double* vz = beads_.vz.data();
-  double* wx = beads_.wx.data(); double* wy = beads_.wy.data(); double* wz = beads_.wz.data();
-  const double* fx = beads_.fx.data(); const double* fy = beads_.fy.data(); const double* fz = beads_.fz.data();
-  const double* tx = beads_.tx.data(); const double* ty = beads_.ty.data(); const double* tz = beads_.tz.data();
-  const double* im = beads_.inv_mass.data(); const double* ii = beads_.inv_inertia.data();
-
-  // half kick, drift
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += half * fx[i] * im[i];
-    vy[i] += half * fy[i] * im[i];
-    vz[i] += half * fz[i] * im[i];
-    wx[i] += half * tx[i] * ii[i];
-    wy[i] += half * ty[i] * ii[i];
-    wz[i] += half * tz[i] * ii[i];
-    x[i] += h * vx[i];
-    y[i] += h * vy[i];
-    z[i] += h * vz[i];
-  }
+  Beads& b = beads_;
+  const double half = 0.5 * dt_;
+  kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
+       b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
+  drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
   ++steps_;
-  time_ += h;
+  time_ += dt_;
   plate_ = shaker_.at(time_);
   neighbours_.update(beads_);
   compute_forces();
-  // second half kick
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += half * fx[i] * im[i];
-    vy[i] += half * fy[i] * im[i];
-    vz[i] += half * fz[i] * im[i];
-    wx[i] += half * tx[i] * ii[i];
-    wy[i] += half * ty[i] * ii[i];
-    wz[i] += half * tz[i] * ii[i];
-  }
+  kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
+       b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
 }
 
 void DemSystem::compute_forces() {
@@ -107,57 +115,68 @@ void DemSystem::compute_forces() {
 }
 
 void DemSystem::pair_forces() {
-  const int n = static_cast<int>(beads_.size());
-  const double* x = beads_.x.data(); const double* y = beads_.y.data(); const double* z = beads_.z.data();
+  const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
+  const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
+  const int* __restrict owner = neighbours_.owner.data();
+  const int* __restrict nbr = neighbours_.neighbour.data();
+  PairSlots& s = neighbours_.slots;
+  double* __restrict area = s.contact_area.data();
+  const int pairs = static_cast<int>(neighbours_.pair_count());
+
+  // pass 1: the slots that touch now or touched at the last step (the bed is mostly a gas, so few)
+  if (candidates_.size() < static_cast<std::size_t>(pairs)) candidates_.resize(pairs + pairs / 2);
+  int* __restrict cand = candidates_.data();
+  int count = 0;
+  for (int k = 0; k < pairs; ++k) {
+    const int i = owner[k], j = nbr[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double contact = rad[i] + rad[j];
+    const bool touching = dx * dx + dy * dy + dz * dz < contact * contact;
+    cand[count] = k;
+    count += (touching || area[k] != 0);
+  }
+
+  // pass 2: the contact law on those
   const double* vx = beads_.vx.data(); const double* vy = beads_.vy.data(); const double* vz = beads_.vz.data();
   const double* wx = beads_.wx.data(); const double* wy = beads_.wy.data(); const double* wz = beads_.wz.data();
-  const double* rad = beads_.radius.data(); const double* m = beads_.mass.data();
+  const double* m = beads_.mass.data();
   double* fx = beads_.fx.data(); double* fy = beads_.fy.data(); double* fz = beads_.fz.data();
   double* tx = beads_.tx.data(); double* ty = beads_.ty.data(); double* tz = beads_.tz.data();
-  const int* first = neighbours_.first.data();
-  const int* nbr = neighbours_.neighbour.data();
-  PairSlots& s = neighbours_.slots;
   double* xi_x = s.xi_x.data(); double* xi_y = s.xi_y.data(); double* xi_z = s.xi_z.data();
-  double* area = s.contact_area.data();
-
-  for (int i = 0; i < n; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-    for (int k = first[i]; k < first[i + 1]; ++k) {
-      const int j = nbr[k];
-      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-      const double contact = ri + rad[j];
-      const double dist2 = dx * dx + dy * dy + dz * dz;
-      if (dist2 >= contact * contact) {
-        if (area[k] != 0) {  // the episode ends: forget the spring
-          xi_x[k] = xi_y[k] = xi_z[k] = 0;
-          area[k] = 0;
-        }
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      const double overlap = contact - dist;
-      const double inv = 1.0 / dist;
-      const double nx = dx * inv, ny = dy * inv, nz = dz * inv;  // from i toward j
-      // relative velocity of the contact point, i against j
-      const double rwx = ri * wx[i] + rad[j] * wx[j];
-      const double rwy = ri * wy[i] + rad[j] * wy[j];
-      const double rwz = ri * wz[i] + rad[j] * wz[j];
-      const double rvx = vx[i] - vx[j] + (rwy * nz - rwz * ny);
-      const double rvy = vy[i] - vy[j] + (rwz * nx - rwx * nz);
-      const double rvz = vz[i] - vz[j] + (rwx * ny - rwy * nx);
-      const double radius_eff = ri * rad[j] / contact;
-      const double mass_eff = m[i] * m[j] / (m[i] + m[j]);
-      const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass_eff,
-                                           bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
-      // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (MODEL.md §5)
-      area[k] = M_PI * 2 * radius_eff * overlap;
-      fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
-      fx[j] -= f.fx; fy[j] -= f.fy; fz[j] -= f.fz;
-      // torque = (R n̂) × F_t, the same sense on both beads
-      const double cx = ny * f.tz - nz * f.ty, cy = nz * f.tx - nx * f.tz, cz = nx * f.ty - ny * f.tx;
-      tx[i] += ri * cx; ty[i] += ri * cy; tz[i] += ri * cz;
-      tx[j] += rad[j] * cx; ty[j] += rad[j] * cy; tz[j] += rad[j] * cz;
+  for (int c = 0; c < count; ++c) {
+    const int k = cand[c], i = owner[k], j = nbr[k];
+    const double ri = rad[i];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double contact = ri + rad[j];
+    const double dist2 = dx * dx + dy * dy + dz * dz;
+    if (dist2 >= contact * contact) {  // the episode ended: forget the spring
+      xi_x[k] = xi_y[k] = xi_z[k] = 0;
+      area[k] = 0;
+      continue;
     }
+    const double dist = std::sqrt(dist2);
+    const double overlap = contact - dist;
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;  // from i toward j
+    // relative velocity of the contact point, i against j
+    const double rwx = ri * wx[i] + rad[j] * wx[j];
+    const double rwy = ri * wy[i] + rad[j] * wy[j];
+    const double rwz = ri * wz[i] + rad[j] * wz[j];
+    const double rvx = vx[i] - vx[j] + (rwy * nz - rwz * ny);
+    const double rvy = vy[i] - vy[j] + (rwz * nx - rwx * nz);
+    const double rvz = vz[i] - vz[j] + (rwx * ny - rwy * nx);
+    const double radius_eff = ri * rad[j] / contact;
+    const double mass_eff = m[i] * m[j] / (m[i] + m[j]);
+    const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass_eff,
+                                         bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
+    // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (MODEL.md §5)
+    area[k] = M_PI * 2 * radius_eff * overlap;
+    fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
+    fx[j] -= f.fx; fy[j] -= f.fy; fz[j] -= f.fz;
+    // torque = (R n̂) × F_t, the same sense on both beads
+    const double cx = ny * f.tz - nz * f.ty, cy = nz * f.tx - nx * f.tz, cz = nx * f.ty - ny * f.tx;
+    tx[i] += ri * cx; ty[i] += ri * cy; tz[i] += ri * cz;
+    tx[j] += rad[j] * cx; ty[j] += rad[j] * cy; tz[j] += rad[j] * cz;
   }
 }
 
@@ -172,8 +191,20 @@ void DemSystem::wall_forces() {
   const double zp = plate_.displacement, vp = plate_.velocity;
   const double lid_z = zp + box_.lid_height;
 
+  const double* area_plate = wall_slots_.contact_area[kPlate].data();
+  const double* area_side = wall_slots_.contact_area[kSideWall].data();
+  const double* area_lid = wall_slots_.contact_area[kLid].data();
+  const double lid_on = box_.lid_enabled ? 1.0 : 0.0;
   for (int i = 0; i < n; ++i) {
     const double ri = rad[i];
+    // cheap test first: most beads are in flight, touching no wall now or at the last step
+    {
+      const double reach_now = box_.radius - ri;
+      const bool near = (z[i] - zp < ri) | (x[i] * x[i] + y[i] * y[i] > reach_now * reach_now) |
+                        (lid_on * (z[i] + ri - lid_z) > 0);
+      const bool had = (area_plate[i] != 0) | (area_side[i] != 0) | (area_lid[i] != 0);
+      if (!(near | had)) continue;
+    }
     // the three walls, each a plane locally: overlap and normal toward the wall
     double overlap[kWallCount], wnx[kWallCount], wny[kWallCount], wnz[kWallCount];
     overlap[kPlate] = ri - (z[i] - zp);

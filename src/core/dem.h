@@ -85,6 +85,7 @@ class DemSystem {
   double bead_density_;  // kg/m^3
   double max_radius_;    // m, sets the neighbour cut-off
   bool lists_current_ = false;
+  std::vector<int> candidates_;  // pair slots that touch, found per step (reused, grows only)
   double time_ = 0;
   std::uint64_t steps_ = 0;
   PlateState plate_;

@@ -138,6 +138,10 @@ void NeighbourList::rebuild(const Beads& b) {
     std::sort(neighbour.begin() + first[i], neighbour.end());
   }
   first[n] = static_cast<int>(neighbour.size());
+  if (owner.capacity() < neighbour.capacity()) owner.reserve(neighbour.capacity());
+  owner.resize(neighbour.size());
+  for (int i = 0; i < n; ++i)
+    for (int k = first[i]; k < first[i + 1]; ++k) owner[k] = i;
 
   // carry the per-pair state: both lists are sorted per i, so one merge pass finds the survivors
   slots.resize(neighbour.size());

@@ -38,6 +38,7 @@ class NeighbourList {
 
   std::vector<int> first;      // CSR: the neighbours of i are neighbour[first[i] .. first[i+1])
   std::vector<int> neighbour;  // j > i, ascending per i
+  std::vector<int> owner;      // i of each slot, so the pair loop can run flat over slots
   PairSlots slots;
 
  private:

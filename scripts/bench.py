@@ -1,0 +1,94 @@
+"""Benchmark: the tribo_rig core against LAMMPS (Debian's lmp) on the same vibrated bed.
+
+Each case runs ours and LAMMPS alternately, several times, on one core each, and reports medians;
+ratio_vs_lammps = our ns per particle-step / LAMMPS's, measured in the same run.
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "devel", "lib", "tribo_rig")
+SHARED = os.environ.get("TRIBO_SHARED", os.path.join(ROOT, "..", "shared"))
+LAMMPS_DIR = os.path.join(SHARED, "reference", "lammps")
+BEAD_MASS = 2500 * 4.0 / 3.0 * 3.141592653589793 * 1e-3 ** 3  # kg
+
+
+def log(msg):
+    print(f"[bench] {msg}", file=sys.stderr, flush=True)
+
+
+def run_ours(bed_mass, warm_s, timed_s, extra=()):
+    cmd = [os.path.join(BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", str(warm_s),
+           "--timed", str(timed_s), *extra]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def run_lammps(beads, warm_steps, timed_steps, workdir):
+    data = os.path.join(workdir, f"beads_{beads}.data")
+    if not os.path.exists(data):
+        subprocess.run([sys.executable, os.path.join(LAMMPS_DIR, "make_bed.py"), str(beads), data], check=True)
+    shutil.copy(os.path.join(LAMMPS_DIR, "vibrated_bed.in"), workdir)
+    cmd = ["lmp", "-in", "vibrated_bed.in", "-log", "none", "-var", "N", str(beads), "-var", "warm",
+           str(warm_steps), "-var", "steps", str(timed_steps)]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=workdir, env=env).stdout
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", out)
+    seconds, steps, atoms = loops[-1]
+    return 1e9 * float(seconds) / (int(steps) * int(atoms))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
+    ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bench.json"))
+    ap.add_argument("--cases", default="mechanics_95,mechanics_764")
+    args = ap.parse_args()
+    if shutil.which("lmp") is None:
+        sys.exit("bench: LAMMPS (lmp, Debian package lammps) is not installed")
+    reps = 3 if args.quick else 5
+    warm_steps, timed_steps = (200000, 100000) if args.quick else (500000, 200000)
+    dt = 1e-6
+    results = []
+    with tempfile.TemporaryDirectory() as work:
+        for name in args.cases.split(","):
+            kind, beads = name.rsplit("_", 1)
+            beads = int(beads)
+            bed_mass = beads * BEAD_MASS
+            ours, theirs, rtf, rss = [], [], [], []
+            for rep in range(reps):
+                log(f"{name}: repetition {rep + 1}/{reps}")
+                o = run_ours(bed_mass, warm_steps * dt, timed_steps * dt)
+                assert o["beads"] == beads, o
+                ours.append(o["ns_per_particle_step"])
+                rtf.append(o["real_time_factor"])
+                rss.append(o["peak_rss_mb"])
+                theirs.append(run_lammps(beads, warm_steps, timed_steps, work))
+                log(f"  ours {ours[-1]:.2f} ns, LAMMPS {theirs[-1]:.2f} ns per particle-step")
+            ratios = [a / b for a, b in zip(ours, theirs)]
+            results.append({
+                "name": name, "beads": beads,
+                "ns_per_particle_step": round(statistics.median(ours), 3),
+                "lammps_ns_per_particle_step": round(statistics.median(theirs), 3),
+                "ratio_vs_lammps": round(statistics.median(ratios), 4),
+                "real_time_factor": round(statistics.median(rtf), 4),
+                "peak_rss_mb": round(max(rss), 2),
+                "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
+            })
+            log(json.dumps(results[-1]))
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump({"cases": results}, f, indent=2)
+    print(json.dumps({"cases": results}, indent=2))
+    log(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,40 @@
+# Sourced by scripts/run, scripts/test and scripts/bench: puts Debian's python3 first (catkin needs
+# it), installs what is missing, and builds into build/ (devel space build/devel).
+set -euo pipefail
+TRIBO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
+export ROS_HOME="${ROS_HOME:-$TRIBO_ROOT/build/ros_home}"
+
+TRIBO_PACKAGES=(
+  build-essential cmake python3 python3-catkin-pkg python3-yaml catkin
+  ros-core-dev libroscpp-dev librosbag-dev python3-rosbag libroslz4-dev
+  ros-message-generation ros-message-runtime
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
+  libeigen3-dev libyaml-cpp-dev libgtest-dev lammps
+)
+
+tribo_install() {
+  local missing=()
+  for p in "${TRIBO_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "tribo_rig: these Debian packages are missing and installing them needs root:" >&2
+    echo "  sudo apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "[tribo_rig] installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
+  DEBIAN_FRONTEND=noninteractive apt-get update -q >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}" >&2
+}
+
+tribo_build() {
+  echo "[tribo_rig] building in $TRIBO_ROOT/build" >&2
+  cmake -S "$TRIBO_ROOT" -B "$TRIBO_ROOT/build" -DCMAKE_BUILD_TYPE=Release >"$TRIBO_ROOT/build.log" 2>&1 \
+    || { tail -30 "$TRIBO_ROOT/build.log" >&2; echo "tribo_rig: cmake failed (full log: build.log)" >&2; exit 1; }
+  make -C "$TRIBO_ROOT/build" -j"$(nproc)" >>"$TRIBO_ROOT/build.log" 2>&1 \
+    || { grep -E "error|Error" "$TRIBO_ROOT/build.log" | head -30 >&2; echo "tribo_rig: build failed (full log: build.log)" >&2; exit 1; }
+}
+
+TRIBO_BIN="$TRIBO_ROOT/build/devel/lib/tribo_rig"
