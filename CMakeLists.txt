@@ -35,7 +35,8 @@ add_library(tribo_core
   src/core/config.cpp
   src/core/neighbour_list.cpp
   src/core/dem.cpp
-  src/core/bed.cpp)
+  src/core/bed.cpp
+  src/core/field.cpp)
 target_include_directories(tribo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tribo_core PUBLIC yaml-cpp Threads::Threads)
 

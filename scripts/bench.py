@@ -31,10 +31,17 @@ def run_ours(bed_mass, warm_s, timed_s, extra=()):
     return json.loads(out.strip().splitlines()[-1])
 
 
-def run_lammps(beads, warm_steps, timed_steps, workdir):
+def settled_bed_for_lammps(bed_mass, beads, workdir):
+    """Our settled bed as beads_N.data: both codes start from the same bed. (The reference's make_bed.py
+    grid puts a 1 g bed in one layer of separated beads that bounce in lockstep and never collide.)"""
     data = os.path.join(workdir, f"beads_{beads}.data")
     if not os.path.exists(data):
-        subprocess.run([sys.executable, os.path.join(LAMMPS_DIR, "make_bed.py"), str(beads), data], check=True)
+        subprocess.run([os.path.join(BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", "0", "--timed",
+                        "0.000001", "--export-lammps", data], check=True, capture_output=True)
+    return data
+
+
+def run_lammps(beads, warm_steps, timed_steps, workdir):
     shutil.copy(os.path.join(LAMMPS_DIR, "vibrated_bed.in"), workdir)
     cmd = ["lmp", "-in", "vibrated_bed.in", "-log", "none", "-var", "N", str(beads), "-var", "warm",
            str(warm_steps), "-var", "steps", str(timed_steps)]
@@ -62,6 +69,7 @@ def main():
             kind, beads = name.rsplit("_", 1)
             beads = int(beads)
             bed_mass = beads * BEAD_MASS
+            settled_bed_for_lammps(bed_mass, beads, work)
             ours, theirs, rtf, rss = [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")

@@ -1,4 +1,4 @@
-"""Cross-check with the peer: the same bed (mechanics only) in LAMMPS and in our core, 2 s of
+"""Cross-check with the peer: the same settled bed (mechanics only) in LAMMPS and in our core, 2 s of
 vibration after 0.5 s of warm-up; the time-averaged mean and 95th-percentile bead-centre heights above
 the plate's mean position, with 2-sigma errors from block averages, agree or not."""
 import argparse
@@ -26,20 +26,22 @@ def p95(values):
 
 
 def lammps_heights(beads, warm_steps, sample_steps, every, work):
-    data = os.path.join(work, f"beads_{beads}.data")
-    subprocess.run([sys.executable, os.path.join(bench.LAMMPS_DIR, "make_bed.py"), str(beads), data], check=True)
+    bench.settled_bed_for_lammps(beads * bench.BEAD_MASS, beads, work)
     shutil.copy(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in"), work)
     shutil.copy(os.path.join(bench.ROOT, "scripts", "lammps_heights.in"), work)
     subprocess.run(["lmp", "-in", "lammps_heights.in", "-log", "none", "-screen", "none", "-var", "N", str(beads),
                     "-var", "warm", str(warm_steps), "-var", "steps", "0", "-var", "every", str(every),
                     "-var", "sample", str(sample_steps)], check=True, cwd=work,
                    env=dict(os.environ, OMP_NUM_THREADS="1"))
-    means, p95s, frame = [], [], None
+    # LAMMPS's wiggle moves the wall as lo + A - A cos(wt) (fix_wall_gran.cpp): it starts at rest at its
+    # lowest point and oscillates about +A. Heights above the plate's mean position are z - A.
+    amplitude = 1.5e-3
+    means, p95s = [], []
     with open(os.path.join(work, "heights.dump")) as f:
         lines = f.read().split("ITEM: TIMESTEP")[2:]  # the first frame is the start of the sample run
     for block in lines:
         rows = block.split("ITEM: ATOMS z")[1].split()
-        z = [float(r) for r in rows]
+        z = [float(r) - amplitude for r in rows]
         means.append(statistics.fmean(z))
         p95s.append(p95(z))
     return means, p95s
@@ -47,8 +49,10 @@ def lammps_heights(beads, warm_steps, sample_steps, every, work):
 
 def our_heights(bed_mass, warm_s, sample_s, work):
     path = os.path.join(work, "ours.txt")
+    # the same start as LAMMPS's wiggle: phase -pi/2, plate (and the settled bed on it) at rest at -A
     subprocess.run([os.path.join(bench.BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", str(warm_s),
-                    "--timed", str(sample_s), "--heights", path], check=True, capture_output=True)
+                    "--timed", str(sample_s), "--heights", path, "--set", "shaker.phase=-1.5707963267948966"],
+                   check=True, capture_output=True)
     means, p95s = [], []
     for line in open(path):
         if line.startswith("#"):

@@ -104,12 +104,18 @@ SettleReport settle(DemSystem& system, const RigConfig& config,
 SettleReport build_settled_bed(DemSystem& system, const RigConfig& config,
                                const std::function<void(double)>& progress) {
   place_beads(system, config);
+  const bool charging = system.charging_enabled();
+  system.set_charging(false);  // charges start at q0 when shaking starts (MODEL.md §8)
   const SettleReport report = settle(system, config, progress);
-  system.set_time(0);
+  system.set_charging(charging);
+  system.reset_charges(config.charging.initial_charge);
   ShakerDrive drive = config.drive;
   drive.t0 = 0;
   system.shaker() = ShakerMotion();
   system.shaker().apply(drive);
+  // the bed settled on the plate at rest (z = 0); it starts where the drive puts the plate at t = 0
+  const double start = system.shaker().at(0).displacement;
+  for (double& z : system.beads().z) z += start;
   system.set_time(0);
   return report;
 }

@@ -218,6 +218,10 @@ void read_charging(const YAML::Node& root, const std::string& file, RigConfig& c
   top.number("tunnelling_distance", c.charging.tunnelling_distance, open_lo(0, 1e-4, "m"));
   top.number("relaxation_fraction", c.charging.relaxation_fraction, closed(0, 1, "per 1 us step"));
   top.number("initial_charge", c.charging.initial_charge, closed(-1e-9, 1e-9, "C"));
+  top.flag("reference_field", c.charging.reference_field);
+  double interval = c.charging.field_refresh_interval;
+  top.number("field_refresh_interval", interval, closed(1, 10000, "steps"));
+  c.charging.field_refresh_interval = static_cast<int>(interval);
   top.number("work_function_bead", c.bead_material.work_function, closed(0, 20, "eV"));
   top.number("work_function_box", c.box_material.work_function, closed(0, 20, "eV"));
 }

@@ -24,10 +24,12 @@ struct ShakerEnvelope {  // what the hardware can do (RIG.md, mini-shaker defaul
 };
 
 struct ChargingConfig {  // MODEL.md §5
-  bool enabled = true;
+  bool enabled = false;  // mechanics only unless a charging file (config/charging.yaml) turns it on
   double tunnelling_distance = 2e-7;  // δc, m
   double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
   double initial_charge = 0;          // q0 per bead, C
+  bool reference_field = false;       // true: direct sum every step (the reference path)
+  int field_refresh_interval = 20;    // steps between direct sums in the production path
 };
 
 struct RigConfig {

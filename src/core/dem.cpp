@@ -18,6 +18,13 @@ DemSystem::DemSystem(const RigConfig& c)
       skin_(c.neighbour_skin),
       bead_density_(c.bead_material.density),
       max_radius_(c.bead_radius()) {
+  charging_ = c.charging.enabled;
+  reference_field_ = c.charging.reference_field;
+  law_.tunnelling_distance = c.charging.tunnelling_distance;
+  law_.relaxation_fraction = c.charging.relaxation_fraction;
+  law_.time_step = c.time_step;
+  wall_potential_ = c.box_material.work_function - c.bead_material.work_function;
+  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, 1);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;
   box_.lid_height = c.lid_height;
@@ -109,8 +116,10 @@ void DemSystem::compute_forces() {
   std::fill(beads_.tx.begin(), beads_.tx.end(), 0.0);
   std::fill(beads_.ty.begin(), beads_.ty.end(), 0.0);
   std::fill(beads_.tz.begin(), beads_.tz.end(), 0.0);
+  if (charging_) field_.update(beads_, steps_);  // field of the charges before this step's exchange
   pair_forces();
   wall_forces();
+  if (charging_) coulomb_forces();
   forces_current_ = true;
 }
 
@@ -154,6 +163,7 @@ void DemSystem::pair_forces() {
       area[k] = 0;
       continue;
     }
+    const double area_before = area[k];
     const double dist = std::sqrt(dist2);
     const double overlap = contact - dist;
     const double inv = 1.0 / dist;
@@ -171,6 +181,11 @@ void DemSystem::pair_forces() {
                                          bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
     // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (MODEL.md §5)
     area[k] = M_PI * 2 * radius_eff * overlap;
+    if (area_before == 0) {
+      ++collisions_.count[kBeadBead];
+      collisions_.impact_speed_sum[kBeadBead] += rvx * nx + rvy * ny + rvz * nz;
+    }
+    if (charging_) exchange_pair_charge(i, j, nx, ny, nz, dist, overlap, area[k] - area_before);
     fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
     fx[j] -= f.fx; fy[j] -= f.fy; fz[j] -= f.fz;
     // torque = (R n̂) × F_t, the same sense on both beads
@@ -239,13 +254,114 @@ void DemSystem::wall_forces() {
       const ContactForce f =
           hertz_mindlin(overlap[w], nx, ny, nz, rvx, rvy, rvz, ri, m[i], bead_wall_, dt_,
                         wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
+      const double area_before = area;
       area = M_PI * 2 * ri * overlap[w];
+      if (area_before == 0) {
+        ++collisions_.count[1 + w];
+        collisions_.impact_speed_sum[1 + w] += rvx * nx + rvy * ny + rvz * nz;
+      }
+      if (charging_) exchange_wall_charge(i, w, nx, ny, nz, overlap[w], area - area_before);
       fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
       tx[i] += ri * (ny * f.tz - nz * f.ty);
       ty[i] += ri * (nz * f.tx - nx * f.tz);
       tz[i] += ri * (nx * f.ty - ny * f.tx);
     }
   }
+}
+
+// Field component along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ from all charges but i and j.
+double DemSystem::others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const {
+  const Beads& b = beads_;
+  if (reference_field_) {
+    const double reach = b.radius[i] - 0.5 * overlap;
+    double ex, ey, ez;
+    field_at_point(b, b.x[i] + reach * nx, b.y[i] + reach * ny, b.z[i] + reach * nz, i, j, ex, ey, ez);
+    return ex * nx + ey * ny + ez * nz;
+  }
+  // production: the others' field at x_i (from the field solver, minus j's own share) stands for the
+  // field at c, one radius away; the two bodies in contact, which dominate, are exact below
+  double e = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz;
+  if (j >= 0) {
+    const double dx = b.x[i] - b.x[j], dy = b.y[i] - b.y[j], dz = b.z[i] - b.z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    e -= kCoulombConstant * b.charge[j] * (dx * nx + dy * ny + dz * nz) / (r2 * std::sqrt(r2));
+  }
+  return e;
+}
+
+void DemSystem::exchange_pair_charge(int i, int j, double nx, double ny, double nz, double dist, double overlap,
+                                     double area_growth) {
+  double* q = beads_.charge.data();
+  double dq;
+  if (area_growth > 0) {
+    // field at c along n̂: the others, plus i (+k q_i/|c − x_i|²) and j (−k q_j/|c − x_j|²)
+    const double to_i = beads_.radius[i] - 0.5 * overlap, to_j = dist - to_i;
+    const double field_normal = others_field_normal(i, j, nx, ny, nz, overlap) +
+                                kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
+    dq = law_.transfer(area_growth, 0.0, field_normal);  // glass–glass: no contact potential
+    collisions_.transferred[kBeadBead] += std::abs(dq);
+  } else if (area_growth < 0) {
+    dq = law_.relaxation(q[i], q[j]);
+    collisions_.relaxed[kBeadBead] += std::abs(dq);
+  } else {
+    return;
+  }
+  q[i] += dq;
+  q[j] -= dq;
+}
+
+void DemSystem::exchange_wall_charge(int i, int wall, double nx, double ny, double nz, double overlap,
+                                     double area_growth) {
+  double* q = beads_.charge.data();
+  double dq;
+  if (area_growth > 0) {
+    const double to_i = beads_.radius[i] - 0.5 * overlap;
+    const double field_normal =
+        others_field_normal(i, -1, nx, ny, nz, overlap) + kCoulombConstant * q[i] / (to_i * to_i);
+    dq = law_.transfer(area_growth, wall_potential_, field_normal);
+    collisions_.transferred[1 + wall] += dq;
+  } else if (area_growth < 0) {
+    dq = law_.relaxation(q[i], 0.0);
+    collisions_.relaxed[1 + wall] += dq;
+  } else {
+    return;
+  }
+  q[i] += dq;
+  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
+  const double add = -dq - wall_charge_error_[wall];
+  const double total = wall_charge_[wall] + add;
+  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
+  wall_charge_[wall] = total;
+}
+
+void DemSystem::reset_charges(double initial_charge) {
+  for (double& q : beads_.charge) q = initial_charge;
+  for (int w = 0; w < kWallCount; ++w) wall_charge_[w] = wall_charge_error_[w] = 0;
+  collisions_ = CollisionCounters();
+  field_.reset();
+  forces_current_ = false;
+}
+
+void DemSystem::coulomb_forces() {
+  const std::size_t n = beads_.size();
+  double* __restrict fx = beads_.fx.data();
+  double* __restrict fy = beads_.fy.data();
+  double* __restrict fz = beads_.fz.data();
+  const double* __restrict q = beads_.charge.data();
+  const double* __restrict ex = field_.ex.data();
+  const double* __restrict ey = field_.ey.data();
+  const double* __restrict ez = field_.ez.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    fx[i] += q[i] * ex[i];
+    fy[i] += q[i] * ey[i];
+    fz[i] += q[i] * ez[i];
+  }
+}
+
+double DemSystem::bead_charge() const {
+  double sum = 0;
+  for (double c : beads_.charge) sum += c;
+  return sum;
 }
 
 double DemSystem::kinetic_energy() const {

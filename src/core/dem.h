@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "core/beads.h"
+#include "core/charging.h"
 #include "core/config.h"
+#include "core/field.h"
 #include "core/contact_law.h"
 #include "core/neighbour_list.h"
 #include "core/shaker.h"
@@ -15,6 +17,18 @@
 namespace tribo {
 
 enum Wall : int { kPlate = 0, kSideWall = 1, kLid = 2, kWallCount = 3 };
+
+// Contact types of the collision bookkeeping (MODEL.md §6): bead–bead, then one per wall.
+enum ContactType : int { kBeadBead = 0, kBeadPlate = 1, kBeadSideWall = 2, kBeadLid = 3, kContactTypes = 4 };
+
+// Cumulative since the start (windows are differences of two snapshots). A collision is one
+// contiguous overlap episode, counted when it begins.
+struct CollisionCounters {
+  std::uint64_t count[kContactTypes] = {};
+  double impact_speed_sum[kContactTypes] = {};  // m/s, normal approach speed at first contact
+  double transferred[kContactTypes] = {};       // C onto the bead (bead–bead: |Δq| moved between them)
+  double relaxed[kContactTypes] = {};           // C onto the bead (bead–bead: |Δq| moved between them)
+};
 
 // The box: a plate at z_p(t), a coaxial cylinder and an optional lid, all moving with the plate.
 struct Box {
@@ -62,6 +76,18 @@ class DemSystem {
   double gravity() const { return gravity_; }
   PlateState plate() const { return plate_; }
 
+  // Charging (MODEL.md §5) and the field (§4)
+  bool charging_enabled() const { return charging_; }
+  const double* wall_charge() const { return wall_charge_; }  // C, plate, side wall, lid accounts
+  void set_charging(bool on) { charging_ = on; forces_current_ = false; }
+  // Every bead to q0, the wall accounts and collision counters to zero (the state at t = 0, §8).
+  void reset_charges(double initial_charge);
+  double bead_charge() const;                                 // C, Σ q_i
+  const CollisionCounters& collisions() const { return collisions_; }
+  const FieldSolver& field() const { return field_; }
+  FieldSolver& field() { return field_; }
+  const ChargingLaw& charging_law() const { return law_; }
+
   double kinetic_energy() const;           // J, translational + rotational
   double potential_energy() const;         // J, gravitational, relative to z = 0
   double rms_speed() const;                // m/s
@@ -86,6 +112,21 @@ class DemSystem {
   double max_radius_;    // m, sets the neighbour cut-off
   bool lists_current_ = false;
   std::vector<int> candidates_;  // pair slots that touch, found per step (reused, grows only)
+  // charging
+  bool charging_ = false;
+  bool reference_field_ = false;
+  ChargingLaw law_;
+  double wall_potential_ = 0;  // V, (φ_box − φ_bead)/e: positive charges the bead positive
+  FieldSolver field_;
+  double wall_charge_[kWallCount] = {0, 0, 0};
+  // Kahan compensation of the wall accounts: they take millions of tiny increments on a large total
+  double wall_charge_error_[kWallCount] = {0, 0, 0};
+  CollisionCounters collisions_;
+  void coulomb_forces();
+  double others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const;
+  void exchange_pair_charge(int i, int j, double nx, double ny, double nz, double dist, double overlap,
+                            double area_growth);
+  void exchange_wall_charge(int i, int wall, double nx, double ny, double nz, double overlap, double area_growth);
   double time_ = 0;
   std::uint64_t steps_ = 0;
   PlateState plate_;

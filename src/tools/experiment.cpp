@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ros/msg_conversion.h"
+#include <tribo_rig/BedCharge.h>
 
 namespace tribo {
 namespace {
@@ -60,6 +61,8 @@ RunResult run_experiment(const RunOptions& options) {
   const std::uint64_t every_states = interval_steps(config.particle_states_rate, dt);
   const std::uint64_t every_shaker = interval_steps(config.shaker_state_rate, dt);
   const std::uint64_t every_height = interval_steps(1000.0, dt);
+  const std::uint64_t every_charge = interval_steps(config.bed_charge_rate, dt);
+  const double bed_mass = system.beads().size() * config.bead_mass();  // kg, of the simulated beads
   tribo_rig::ParticleStates states;
 
   auto write_outputs = [&](std::uint64_t step) {
@@ -67,6 +70,19 @@ RunResult run_experiment(const RunOptions& options) {
     const double t = system.time();
     if (every_shaker && step % every_shaker == 0) {
       bag.write("shaker/state", bag_time(t), to_msg(system.plate(), t, config.gravity));
+      ++result.messages;
+    }
+    if (every_charge && step % every_charge == 0) {
+      tribo_rig::BedCharge msg;
+      msg.header.stamp = to_ros_time(t);
+      msg.header.frame_id = kRigFrame;
+      msg.bead_charge = system.bead_charge();
+      msg.plate_charge = system.wall_charge()[kPlate];
+      msg.side_wall_charge = system.wall_charge()[kSideWall];
+      msg.lid_charge = system.wall_charge()[kLid];
+      msg.bead_count = static_cast<uint32_t>(system.beads().size());
+      msg.bed_mass = bed_mass;
+      bag.write("bed/charge", bag_time(t), msg);
       ++result.messages;
     }
     if (every_states && step % every_states == 0) {
@@ -100,11 +116,13 @@ RunResult run_experiment(const RunOptions& options) {
       last_progress = Clock::now();
       const double wall = seconds_since(start), t = system.time();
       const double rtf = t / wall;
-      std::fprintf(stderr, "[tribo_run] t = %.3f / %.3f s   real-time factor %.3f   ETA %.0f s\n", t,
-                   config.duration, rtf, (config.duration - t) / rtf);
+      // 1 nC/g = 1e-6 C/kg
+      std::fprintf(stderr, "[tribo_run] t = %.3f / %.3f s   real-time factor %.3f   ETA %.0f s   Q = %.3f nC/g\n", t,
+                   config.duration, rtf, (config.duration - t) / rtf, 1e6 * system.bead_charge() / bed_mass);
     }
   }
   result.steps = step;
+  result.specific_charge = system.bead_charge() / bed_mass;
   result.wall_seconds = seconds_since(start);
   result.vibrated = system.time();
   if (samples) {
@@ -143,6 +161,8 @@ std::string summary_yaml(const RunOptions& o, const RunResult& r) {
     << "height_p95: " << r.vibrating.p95 << "          # m, time average of the 95th percentile\n"
     << "height_max: " << r.vibrating.max << "          # m, time average of the maximum\n"
     << "delta_height_p95: " << r.vibrating.p95 - r.settled.p95 << "          # m, H - H0\n"
+    << "charging: " << (c.charging.enabled ? "true" : "false") << "\n"
+    << "specific_charge_final: " << r.specific_charge << "          # C/kg (x 1e6 = nC/g)\n"
     << "wall_time: " << r.wall_seconds << "          # s, vibration only\n"
     << "ns_per_particle_step: " << r.ns_per_particle_step << "\n"
     << "real_time_factor: " << r.real_time_factor << "\n"

@@ -30,6 +30,7 @@ struct RunResult {
   double ns_per_particle_step = 0;
   double real_time_factor = 0;  // sim seconds per wall second
   std::uint64_t messages = 0;   // written to the bag
+  double specific_charge = 0;   // C/kg, Σq / bed mass at the end
 };
 
 RunResult run_experiment(const RunOptions& options);

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml";
   std::vector<tribo::Override> overrides;
   double warm = 0.5, timed = 0.2, sample_every = 1e-3;  // s of sim time
-  std::string heights_file, name = "mechanics";
+  std::string heights_file, lammps_file, name = "mechanics";
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string arg = argv[a], v = argv[a + 1];
     if (arg == "--config") rig_file = v;
@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
     else if (arg == "--warm") warm = std::atof(v.c_str());
     else if (arg == "--timed") timed = std::atof(v.c_str());
     else if (arg == "--heights") heights_file = v;
+    else if (arg == "--export-lammps") lammps_file = v;
     else if (arg == "--name") name = v;
     else {
       std::fprintf(stderr, "tribo_bench: unknown option %s\n", arg.c_str());
@@ -43,6 +44,19 @@ int main(int argc, char** argv) {
   }
   tribo::DemSystem system(config);
   const tribo::SettleReport settle = tribo::build_settled_bed(system, config);
+  if (!lammps_file.empty()) {
+    // the settled bed as a LAMMPS data file (atom_style sphere: id type diameter density x y z), so
+    // that the peer starts from the very bed we start from
+    std::ofstream f(lammps_file);
+    f.precision(17);
+    const tribo::Beads& b = system.beads();
+    f << "settled tribo_rig bed, seed " << config.seed << "\n\n" << b.size() << " atoms\n1 atom types\n"
+      << -config.box_radius - 1e-3 << ' ' << config.box_radius + 1e-3 << " xlo xhi\n"
+      << -config.box_radius - 1e-3 << ' ' << config.box_radius + 1e-3 << " ylo yhi\n-0.005 0.3 zlo zhi\n\nAtoms\n\n";
+    for (std::size_t i = 0; i < b.size(); ++i)
+      f << i + 1 << " 1 " << 2 * b.radius[i] << ' ' << config.bead_material.density << ' ' << b.x[i] << ' '
+        << b.y[i] << ' ' << b.z[i] << '\n';
+  }
   const double dt = config.time_step;
   system.run(static_cast<std::uint64_t>(warm / dt));
 

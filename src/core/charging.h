@@ -1,0 +1,35 @@
+// Charge exchange at a contact (MODEL.md §5): transfer while the contact area grows, relaxation while
+// it shrinks. Pure functions of one contact and one step; DemSystem applies them.
+#pragma once
+
+#include <cmath>
+
+namespace tribo {
+
+constexpr double kVacuumPermittivity = 8.8541878128e-12;  // ε0, F/m
+constexpr double kCoulombConstant = 1.0 / (4 * M_PI * kVacuumPermittivity);  // k, m/F
+constexpr double kRelaxationStep = 1e-6;  // s, the step K_r is defined per
+
+struct ChargingLaw {
+  double tunnelling_distance = 2e-7;  // δc, m
+  double relaxation_fraction = 0;     // K_r per 1 µs
+  double time_step = 1e-6;            // s
+
+  // Δq_i for a contact area growing by `area_growth` (m²) between bodies with contact potential
+  // (φ_j − φ_i)/e (V), in a field whose component along n̂ (from i toward j) is `field_normal` (V/m).
+  double transfer(double area_growth, double contact_potential, double field_normal) const {
+    return kVacuumPermittivity * area_growth / tunnelling_distance *
+           (contact_potential - tunnelling_distance * field_normal);
+  }
+  // Δq_i while the contact area shrinks (a wall has q_j = 0).
+  double relaxation(double charge_i, double charge_j) const {
+    return -relaxation_fraction * (time_step / kRelaxationStep) * (charge_i - charge_j);
+  }
+};
+
+// q_sat = 4π ε0 R² Δφ/(e δc): where transfer at a wall stops, for a lone bead (first order in δ/R).
+inline double saturation_charge(double radius, double contact_potential, double tunnelling_distance) {
+  return 4 * M_PI * kVacuumPermittivity * radius * radius * contact_potential / tunnelling_distance;
+}
+
+}  // namespace tribo

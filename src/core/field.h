@@ -1,0 +1,42 @@
+// The electrostatic field of the bead charges (MODEL.md §4): point charges, all pairs, no cut-off.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/beads.h"
+
+namespace tribo {
+
+// Reference: E_i = k Σ_{j≠i} q_j (x_i − x_j)/|x_i − x_j|³ for every bead, by direct summation.
+// `first`..`last` selects the beads i to compute (for splitting the work); sources are all beads.
+void direct_field(const Beads& beads, double* ex, double* ey, double* ez, std::size_t first, std::size_t last);
+void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
+
+// E at a point from all beads except `skip_a` and `skip_b` (−1: none).
+void field_at_point(const Beads& beads, double x, double y, double z, long skip_a, long skip_b, double& ex,
+                    double& ey, double& ez);
+
+// The field the simulation uses. Reference mode: the direct sum every step. Production mode: the direct
+// sum every `refresh_interval` steps on two threads, linearly extrapolated in between from the last two
+// refreshes. Both give the same field on one thread or two (each E_i is summed in one fixed order).
+class FieldSolver {
+ public:
+  void configure(bool reference, int refresh_interval, int threads);
+  // The field at step `step` for the current positions and charges.
+  void update(const Beads& beads, std::uint64_t step);
+  void reset() { have_previous_ = false; next_refresh_ = 0; }
+
+  std::vector<double> ex, ey, ez;  // V/m, at the bead centres
+  std::uint64_t refreshes() const { return refreshes_; }
+
+ private:
+  void refresh(const Beads& beads);
+  bool reference_ = true;
+  int refresh_interval_ = 1, threads_ = 1;
+  bool have_previous_ = false;
+  std::uint64_t next_refresh_ = 0, last_refresh_step_ = 0, refreshes_ = 0;
+  std::vector<double> cur_x_, cur_y_, cur_z_, prev_x_, prev_y_, prev_z_;  // refreshed fields
+};
+
+}  // namespace tribo

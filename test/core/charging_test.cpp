@@ -1,0 +1,152 @@
+// MODEL.md §4–5: charge exchange at contacts and the field of the charges.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/bed.h"
+#include "core/charging.h"
+#include "core/field.h"
+#include "rig_fixture.h"
+
+namespace tribo {
+namespace {
+
+using testing::quiet_rig;
+using testing::run_until;
+
+RigConfig charging_rig() {
+  RigConfig c = quiet_rig();
+  c.charging.enabled = true;
+  c.charging.relaxation_fraction = 0;
+  return c;
+}
+
+TEST(ChargingTest, GlassOnPolypropyleneChargesPositiveAndThePlateNegative) {
+  RigConfig c = charging_rig();
+  DemSystem s(c);
+  s.add_bead(0, 0, c.bead_radius() + 0.002, c.bead_radius());
+  run_until(s, 0.1, [] { return false; });  // falls, bounces, rests
+  EXPECT_GT(s.beads().charge[0], 0.0) << "glass (4.40 eV) on PP (4.90 eV) must charge positive";
+  EXPECT_LT(s.wall_charge()[kPlate], 0.0);
+  EXPECT_NEAR(s.wall_charge()[kPlate], -s.beads().charge[0], 1e-12 * s.beads().charge[0]);
+}
+
+TEST(ChargingTest, LoneBeadOnThePlateConvergesToSaturationCharge) {
+  // pressed onto the plate again and again (K_r = 0): q → q_sat = 4π ε0 R² Δφ/(e δc)
+  RigConfig c = charging_rig();
+  c.gravity = 0;
+  DemSystem s(c);
+  const double r = c.bead_radius();
+  s.add_bead(0, 0, r + 1e-6, r);
+  const double q_sat = saturation_charge(r, 0.5, c.charging.tunnelling_distance);
+  for (int press = 0; press < 10000; ++press) {  // many charging constants
+    s.beads().vz[0] = -0.3;  // press in, let the contact push it out, repeat
+    run_until(s, 0.01, [&] { return s.beads().vz[0] > 0 && s.wall_slots().contact_area[kPlate][0] == 0; });
+    s.beads().z[0] = r + 1e-6;
+  }
+  EXPECT_NEAR(s.beads().charge[0], q_sat, 0.02 * q_sat);
+}
+
+TEST(ChargingTest, PressedGlassBeadsMoveTowardEqualCharge) {
+  RigConfig c = charging_rig();
+  c.gravity = 0;
+  DemSystem s(c);
+  const double r = c.bead_radius();
+  s.add_bead(0, 0, 0.01, r);
+  s.add_bead(0, 0, 0.01 + 2 * r + 1e-6, r);
+  const double q = 1e-10;
+  s.beads().charge[0] = q;
+  double gap = q;
+  for (int press = 0; press < 500; ++press) {  // each press moves about δ/4R ≈ 0.05% of the gap
+    s.beads().z[0] = 0.01; s.beads().z[1] = 0.01 + 2 * r + 1e-6;
+    s.beads().vz[0] = 0.2; s.beads().vz[1] = -0.2;
+    run_until(s, 0.01, [&] { return s.beads().vz[0] < 0 && s.neighbours().slots.contact_area[0] == 0; });
+    const double now = s.beads().charge[0] - s.beads().charge[1];
+    ASSERT_LE(now, gap * (1 + 1e-12)) << "press " << press << ": the difference grew";
+    gap = now;
+  }
+  EXPECT_LT(gap, 0.9 * q) << "the charges should have moved toward each other";
+  EXPECT_NEAR(s.beads().charge[0] + s.beads().charge[1], q, 1e-12 * q) << "charge is conserved";
+}
+
+TEST(ChargingTest, RelaxationDecaysAtTheModelRateIndependentOfTimeStep) {
+  // Δq = −K_r (dt/1 µs)(q_i − q_j) per step: the difference decays as (1 − 2 K_r dt/1µs)^steps
+  const double k_r = 1e-3, q0 = 1e-10, duration = 1e-3;
+  double finals[2];
+  int index = 0;
+  for (double dt : {1e-6, 5e-7}) {
+    ChargingLaw law{2e-7, k_r, dt};
+    double qi = q0, qj = 0;
+    for (int step = 0; step < std::lround(duration / dt); ++step) {
+      const double dq = law.relaxation(qi, qj);
+      qi += dq;
+      qj -= dq;
+    }
+    finals[index++] = qi - qj;
+    EXPECT_NEAR(qi - qj, q0 * std::exp(-2 * k_r * duration / 1e-6), 0.01 * q0 * std::exp(-2 * k_r * duration / 1e-6));
+  }
+  EXPECT_NEAR(finals[0], finals[1], 0.01 * finals[0]);
+}
+
+TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
+  RigConfig c;
+  c.bed_mass = 8e-3;
+  c.settle_time_max = 0.3;
+  c.charging.enabled = true;
+  c.charging.relaxation_fraction = 1e-4;
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  double largest = 0;
+  for (int chunk = 0; chunk < 10; ++chunk) {
+    s.run(10000);
+    const double total = s.bead_charge() + s.wall_charge()[0] + s.wall_charge()[1] + s.wall_charge()[2] -
+                         s.beads().size() * c.charging.initial_charge;
+    for (double q : s.beads().charge) largest = std::max(largest, std::abs(q));
+    ASSERT_GT(largest, 0.0);
+    EXPECT_LE(std::abs(total), 1e-12 * largest) << "after " << (chunk + 1) * 10000 << " steps";
+  }
+  EXPECT_GT(s.bead_charge(), 0.0);
+}
+
+TEST(FieldTest, ProductionFieldMeetsTheErrorBoundAgainstTheDirectSum) {
+  for (double mass : {1e-3, 8e-3}) {
+    RigConfig c;
+    c.bed_mass = mass;
+    c.settle_time_max = 0.3;
+    c.charging.enabled = true;
+    DemSystem s(c);
+    build_settled_bed(s, c);
+    // give the bed the strongly inhomogeneous charge of a charging run, then let it move
+    Random rng(11);
+    for (double& q : s.beads().charge) q = 3e-10 * rng.uniform() * (rng.uniform() < 0.8 ? 1 : -0.3);
+    s.run(20037);  // not a multiple of the refresh interval: the extrapolated field is checked
+    const Beads& b = s.beads();
+    std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
+    direct_field(b, ex.data(), ey.data(), ez.data());
+    double err2 = 0, ref2 = 0;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
+      err2 += (dx * dx + dy * dy + dz * dz) / (ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i]);
+      ref2 += 1;
+    }
+    const double rms = std::sqrt(err2 / ref2);
+    EXPECT_LE(rms, 1e-3) << mass * 1e3 << " g bed: RMS relative error of E";
+    RecordProperty("field_rms_error_" + std::to_string(int(mass * 1e3)) + "g", std::to_string(rms));
+  }
+}
+
+TEST(FieldTest, DirectSumMatchesCoulombsLawForTwoCharges) {
+  Beads b;
+  b.add(0, 0, 0, 1e-3, 2500);
+  b.add(0.01, 0, 0, 1e-3, 2500);
+  b.charge[0] = 1e-10;
+  b.charge[1] = -2e-10;
+  double ex[2], ey[2], ez[2];
+  direct_field(b, ex, ey, ez);
+  EXPECT_NEAR(ex[0], kCoulombConstant * -2e-10 * -0.01 / 1e-6, 1e-9 * std::abs(ex[0]));
+  EXPECT_NEAR(ex[1], kCoulombConstant * 1e-10 * 0.01 / 1e-6, 1e-9 * std::abs(ex[1]));
+  EXPECT_EQ(ey[0], 0.0);
+}
+
+}  // namespace
+}  // namespace tribo
