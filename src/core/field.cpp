@@ -92,9 +92,9 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
     return;
   }
   if (step >= next_refresh_ || cur_x_.size() != n) {
-    const bool continuous = have_previous_ || cur_x_.size() == n;
     refresh(b);
-    have_previous_ = continuous && prev_x_.size() == n && step == last_refresh_step_ + refresh_interval_;
+    // extrapolate only from two refreshes of the same beads, one interval apart
+    have_previous_ = prev_x_.size() == n && step == last_refresh_step_ + refresh_interval_;
     last_refresh_step_ = step;
     next_refresh_ = step + refresh_interval_;
   }
