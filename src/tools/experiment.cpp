@@ -33,11 +33,11 @@ RunResult run_experiment(const RunOptions& options) {
   RunResult result;
   DemSystem system(config);
 
+  Clock::time_point last_settle_progress = Clock::now();  // per run, not shared between runs
   auto settle_progress = [&](double t) {
     if (!options.progress) return;
-    static Clock::time_point last = Clock::now();
-    if (seconds_since(last) < 2.0) return;
-    last = Clock::now();
+    if (seconds_since(last_settle_progress) < 2.0) return;
+    last_settle_progress = Clock::now();
     std::fprintf(stderr, "[tribo_run] settling: %.3f s of sim time, RMS speed %.2e m/s\n", t,
                  system.rms_speed());
   };

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
   std::vector<tribo::Override> overrides;
   double warm = 0.5, timed = 0.2, sample_every = 1e-3;  // s of sim time
   std::string heights_file, lammps_file, name = "mechanics";
+  if (argc % 2 == 0) {
+    std::fprintf(stderr, "tribo_bench: option %s needs a value\n", argv[argc - 1]);
+    return 2;
+  }
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string arg = argv[a], v = argv[a + 1];
     if (arg == "--config") rig_file = v;
