@@ -13,7 +13,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(TRIBO_NATIVE)
   add_compile_options(-march=native)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# sqrt without errno: the library never reads errno, and the errno branch keeps sqrt out of SIMD loops
+add_compile_options(-fno-math-errno -Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs geometry_msgs sensor_msgs visualization_msgs message_generation)
@@ -35,13 +36,16 @@ add_library(tribo_core
   src/core/config.cpp
   src/core/neighbour_list.cpp
   src/core/dem.cpp
+  src/core/dem_state.cpp
   src/core/bed.cpp
-  src/core/field.cpp)
+  src/core/field.cpp
+  src/core/applied_field.cpp
+  src/core/collision_window.cpp)
 target_include_directories(tribo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tribo_core PUBLIC yaml-cpp Threads::Threads)
 
 # --- ROS shells: message conversion, the headless runner -----------------------------------------
-add_library(tribo_ros_io src/ros/msg_conversion.cpp src/tools/experiment.cpp)
+add_library(tribo_ros_io src/ros/msg_conversion.cpp src/ros/rig_outputs.cpp src/tools/experiment.cpp)
 target_include_directories(tribo_ros_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(tribo_ros_io PUBLIC tribo_core ${catkin_LIBRARIES})
 target_compile_definitions(tribo_ros_io PUBLIC TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -71,7 +75,8 @@ if(TRIBO_TESTS)
   file(GLOB TOOL_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/test/tools/*_test.cpp)
   add_executable(test_tools ${TOOL_TESTS})
   target_link_libraries(test_tools tribo_ros_io GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>")
+  target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>"
+                             TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_tools tribo_run)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endif()

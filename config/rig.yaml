@@ -42,12 +42,22 @@ shaker:                    # the drive from t = 0
     min_frequency: 1       # Hz
     max_frequency: 200     # Hz
     max_relative_acceleration: 10
+  sensor_noise: 0          # m, standard deviation of the laser sensor's displacement reading
+electrometer:              # Faraday cup + electrometer (RIG.md); all errors zero: reads the true charge
+  rate: 10                 # Hz of sim time, electrometer/reading
+  range: 2.0e-6            # C, full scale; beyond it the reading is flagged over-range
+  resolution: 0            # C, readings are multiples of it (0: exact)
+  noise: 0                 # C, standard deviation of Gaussian noise per reading
+  offset: 0                # C, added to every reading
+  drift: 0                 # C/s of sim time
+  stale_after: 1.0         # s of sim time without bed/charge before a reading is marked invalid
 output:                    # rates in Hz of sim time (0 = not written)
   particle_states_rate: 50
   shaker_state_rate: 1000
   bed_charge_rate: 100
   collision_stats_rate: 10
   collision_window: 3.0    # s, moving window of collisions/stats
+  tf_rate: 100             # Hz, rig -> plate transform on /tf (nodes only)
   compression: none        # none | lz4
 run:
   duration: 20             # s of vibration after settling

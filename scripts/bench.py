@@ -1,7 +1,11 @@
 """Benchmark: the tribo_rig core against LAMMPS (Debian's lmp) on the same vibrated bed.
 
-Each case runs ours and LAMMPS alternately, several times, on one core each, and reports medians;
-ratio_vs_lammps = our ns per particle-step / LAMMPS's, measured in the same run.
+Each case runs ours and LAMMPS alternately, several times, and reports medians; ratio_vs_lammps = our ns
+per particle-step / LAMMPS's (mechanics only, one core), measured in the same run on the same settled bed.
+mechanics_N: our mechanics alone, one thread. full_N: our full physics (charging, the production field on
+two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-step direct sum, timed on a
+short stretch) and field_rms_error (the worst of 5 snapshots against the direct sum, MODEL.md §4).
+N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
 """
 import argparse
 import json
@@ -31,18 +35,33 @@ def run_ours(bed_mass, warm_s, timed_s, extra=()):
     return json.loads(out.strip().splitlines()[-1])
 
 
-def settled_bed_for_lammps(bed_mass, beads, workdir):
+def settled_bed_for_lammps(bed_mass, beads, workdir, extra=()):
     """Our settled bed as beads_N.data: both codes start from the same bed. (The reference's make_bed.py
     grid puts a 1 g bed in one layer of separated beads that bounce in lockstep and never collide.)"""
     data = os.path.join(workdir, f"beads_{beads}.data")
     if not os.path.exists(data):
         subprocess.run([os.path.join(BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", "0", "--timed",
-                        "0.000001", "--export-lammps", data], check=True, capture_output=True)
+                        "0.000001", "--export-lammps", data, *extra], check=True, capture_output=True)
     return data
 
 
+# the wider cup of the 10000-bead case: a 105 g bed in the 50 mm cup would be 60 mm deep
+WIDE_RADIUS = 0.09  # m
+
+
+def box_radius(beads):
+    return WIDE_RADIUS if beads > 2000 else 0.025
+
+
 def run_lammps(beads, warm_steps, timed_steps, workdir):
-    shutil.copy(os.path.join(LAMMPS_DIR, "vibrated_bed.in"), workdir)
+    with open(os.path.join(LAMMPS_DIR, "vibrated_bed.in")) as src:
+        text = src.read()
+    radius = box_radius(beads)
+    if radius != 0.025:
+        assert "zcylinder 0.025" in text, "the reference input's cylinder is no longer 0.025 m"
+        text = text.replace("zcylinder 0.025", f"zcylinder {radius}")
+    with open(os.path.join(workdir, "vibrated_bed.in"), "w") as dst:
+        dst.write(text)
     cmd = ["lmp", "-in", "vibrated_bed.in", "-log", "none", "-var", "N", str(beads), "-var", "warm",
            str(warm_steps), "-var", "steps", str(timed_steps)]
     env = dict(os.environ, OMP_NUM_THREADS="1")
@@ -56,32 +75,45 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bench.json"))
-    ap.add_argument("--cases", default="mechanics_95,mechanics_764")
+    ap.add_argument("--cases", default="mechanics_95,mechanics_764,full_95,full_764,full_10000")
     args = ap.parse_args()
     if shutil.which("lmp") is None:
         sys.exit("bench: LAMMPS (lmp, Debian package lammps) is not installed")
-    reps = 3 if args.quick else 5
-    warm_steps, timed_steps = (200000, 100000) if args.quick else (500000, 200000)
     dt = 1e-6
     results = []
     with tempfile.TemporaryDirectory() as work:
         for name in args.cases.split(","):
             kind, beads = name.rsplit("_", 1)
             beads = int(beads)
+            if kind not in ("mechanics", "full"):
+                sys.exit(f"bench: unknown case {name}; cases are mechanics_N or full_N")
             bed_mass = beads * BEAD_MASS
-            settled_bed_for_lammps(bed_mass, beads, work)
-            ours, theirs, rtf, rss = [], [], [], []
+            big = beads > 2000
+            reps = 1 if (big and args.quick) else (3 if (args.quick or big) else 5)
+            if big:
+                warm_steps, timed_steps = 20000, 10000
+            else:
+                warm_steps, timed_steps = (200000, 100000) if args.quick else (500000, 200000)
+            box = ["--set", f"box.inner_radius={box_radius(beads)}"]
+            if big:
+                box += ["--set", "bed.settle_time_max=0.3"]
+            settled_bed_for_lammps(bed_mass, beads, work, box)
+            ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
+            ours, theirs, rtf, rss, errors = [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
-                o = run_ours(bed_mass, warm_steps * dt, timed_steps * dt)
+                o = run_ours(bed_mass, warm_steps * dt, timed_steps * dt,
+                             ours_args + (["--field-error", "5"] if kind == "full" else []))
                 assert o["beads"] == beads, o
                 ours.append(o["ns_per_particle_step"])
                 rtf.append(o["real_time_factor"])
                 rss.append(o["peak_rss_mb"])
+                if kind == "full":
+                    errors.append(o["field_rms_error"])
                 theirs.append(run_lammps(beads, warm_steps, timed_steps, work))
                 log(f"  ours {ours[-1]:.2f} ns, LAMMPS {theirs[-1]:.2f} ns per particle-step")
             ratios = [a / b for a, b in zip(ours, theirs)]
-            results.append({
+            case = {
                 "name": name, "beads": beads,
                 "ns_per_particle_step": round(statistics.median(ours), 3),
                 "lammps_ns_per_particle_step": round(statistics.median(theirs), 3),
@@ -89,7 +121,17 @@ def main():
                 "real_time_factor": round(statistics.median(rtf), 4),
                 "peak_rss_mb": round(max(rss), 2),
                 "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
-            })
+            }
+            if kind == "full":
+                # the reference path (direct sum every step and at every contact), a short stretch
+                short = 20 if big else 2000
+                log(f"{name}: reference path, {short} steps")
+                ref = run_ours(bed_mass, warm_steps * dt if not big else 0.0, short * dt,
+                               ours_args + ["--set", "charging.reference_field=true"])
+                case["reference_ns_per_particle_step"] = round(ref["ns_per_particle_step"], 3)
+                case["field_rms_error"] = max(errors)
+                case["field_threads"] = 2
+            results.append(case)
             log(json.dumps(results[-1]))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as f:

@@ -1,6 +1,7 @@
 """Cross-check with the peer: the same settled bed (mechanics only) in LAMMPS and in our core, 2 s of
 vibration after 0.5 s of warm-up; the time-averaged mean and 95th-percentile bead-centre heights above
-the plate's mean position, with 2-sigma errors from block averages, agree or not."""
+the plate's mean position agree or not. Each code runs several independent beds (seeds); the error is
+the spread between them (block averages of one run underestimate it: the bed fluctuates slowly)."""
 import argparse
 import math
 import os
@@ -14,20 +15,27 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench  # noqa: E402  (paths and the bed file maker)
 
 
-def block_mean(series, blocks=10):
-    size = len(series) // blocks
-    means = [statistics.fmean(series[b * size:(b + 1) * size]) for b in range(blocks)]
-    return statistics.fmean(means), statistics.stdev(means) / math.sqrt(blocks)
-
-
 def p95(values):
     v = sorted(values)
     return v[min(len(v) - 1, math.ceil(0.95 * len(v)) - 1)]
 
 
-def lammps_heights(beads, warm_steps, sample_steps, every, work):
-    bench.settled_bed_for_lammps(beads * bench.BEAD_MASS, beads, work)
-    shutil.copy(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in"), work)
+# A settled bed at rest bounces in lockstep: identical beads stay identical until contacts break the
+# symmetry, and in a sub-monolayer (1 g) that can take longer than the whole sample. Both codes start
+# from the same seeded random velocities instead (m/s, uniform per component), so that both sample a
+# desynchronised bed, as a real one is.
+JITTER = 0.01
+
+
+def lammps_heights(beads, warm_steps, sample_steps, every, work, seed):
+    bench.settled_bed_for_lammps(beads * bench.BEAD_MASS, beads, work,
+                                 ("--jitter", str(JITTER), "--set", f"bed.seed={seed}"))
+    # the reference input, but keeping the velocities of the data file
+    with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as src:
+        text = src.read()
+    assert "velocity all set 0 0 0\n" in text, "the reference input no longer zeroes velocities"
+    with open(os.path.join(work, "vibrated_bed.in"), "w") as dst:
+        dst.write(text.replace("velocity all set 0 0 0\n", ""))
     shutil.copy(os.path.join(bench.ROOT, "scripts", "lammps_heights.in"), work)
     subprocess.run(["lmp", "-in", "lammps_heights.in", "-log", "none", "-screen", "none", "-var", "N", str(beads),
                     "-var", "warm", str(warm_steps), "-var", "steps", "0", "-var", "every", str(every),
@@ -47,11 +55,12 @@ def lammps_heights(beads, warm_steps, sample_steps, every, work):
     return means, p95s
 
 
-def our_heights(bed_mass, warm_s, sample_s, work):
+def our_heights(bed_mass, warm_s, sample_s, work, seed):
     path = os.path.join(work, "ours.txt")
     # the same start as LAMMPS's wiggle: phase -pi/2, plate (and the settled bed on it) at rest at -A
     subprocess.run([os.path.join(bench.BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", str(warm_s),
-                    "--timed", str(sample_s), "--heights", path, "--set", "shaker.phase=-1.5707963267948966"],
+                    "--timed", str(sample_s), "--heights", path, "--jitter", str(JITTER), "--set", f"bed.seed={seed}",
+                    "--set", "shaker.phase=-1.5707963267948966"],
                    check=True, capture_output=True)
     means, p95s = [], []
     for line in open(path):
@@ -63,24 +72,38 @@ def our_heights(bed_mass, warm_s, sample_s, work):
     return means, p95s
 
 
+def seed_mean(values):
+    """Mean over independent runs and its standard error."""
+    return statistics.fmean(values), statistics.stdev(values) / math.sqrt(len(values))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--quick", action="store_true", help="0.5 s sampled instead of 2 s")
+    ap.add_argument("--quick", action="store_true", help="2 seeds and 0.5 s sampled instead of 4 and 2 s")
     ap.add_argument("--beads", default="95,764")
+    ap.add_argument("--seeds", type=int, help="independent beds per code (default 4, --quick 2)")
     args = ap.parse_args()
     warm, sample = 0.5, (0.5 if args.quick else 2.0)
+    seeds = args.seeds or (2 if args.quick else 4)
+    if seeds < 2:
+        sys.exit("crosscheck: --seeds must be at least 2 (the error is the spread between seeds)")
     dt, every = 1e-6, 1000
+    print(f"{seeds} seeds per code, {sample} s sampled after {warm} s, heights above the plate's mean position")
     print("| beads | quantity | LAMMPS (mm) | tribo_rig (mm) | difference (mm) | 2 sigma (mm) | agree |")
     print("|---|---|---|---|---|---|---|")
     ok = True
     for beads in map(int, args.beads.split(",")):
-        with tempfile.TemporaryDirectory() as work:
-            bench.log(f"{beads} beads: LAMMPS")
-            lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work)
-            bench.log(f"{beads} beads: tribo_rig")
-            om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work)
-        for label, a, b in (("mean height", lm, om), ("95th percentile", lp, op)):
-            (ma, ea), (mb, eb) = block_mean(a), block_mean(b)
+        runs = {"lm": [], "lp": [], "om": [], "op": []}
+        for seed in range(1, seeds + 1):
+            with tempfile.TemporaryDirectory() as work:
+                bench.log(f"{beads} beads, seed {seed}: LAMMPS")
+                lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed)
+                bench.log(f"{beads} beads, seed {seed}: tribo_rig")
+                om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed)
+            for key, series in (("lm", lm), ("lp", lp), ("om", om), ("op", op)):
+                runs[key].append(statistics.fmean(series))
+        for label, a, b in (("mean height", runs["lm"], runs["om"]), ("95th percentile", runs["lp"], runs["op"])):
+            (ma, ea), (mb, eb) = seed_mean(a), seed_mean(b)
             sigma2 = 2 * math.hypot(ea, eb)
             agree = abs(ma - mb) <= sigma2
             ok &= agree

@@ -78,6 +78,7 @@ SettleReport settle(DemSystem& system, const RigConfig& config,
   const double t_start = system.time();
   const std::uint64_t chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / system.time_step()));
   Beads& beads = system.beads();
+  int quiet_ms = 0;
   while (true) {
     system.run(chunk);
     // Without rolling resistance a bead rolling on the plate never stops: once the beads have had
@@ -91,7 +92,9 @@ SettleReport settle(DemSystem& system, const RigConfig& config,
     report.steps += chunk;
     report.duration = system.time() - t_start;
     report.rms_speed = system.rms_speed();
-    if (report.duration > fall_time && report.rms_speed < config.settle_speed) {
+    // slow for 10 ms on end, not for an instant: a bead at the top of a bounce is slow too
+    quiet_ms = (report.duration > fall_time && report.rms_speed < config.settle_speed) ? quiet_ms + 1 : 0;
+    if (quiet_ms >= 10) {
       report.settled = true;
       break;
     }
@@ -115,7 +118,12 @@ SettleReport build_settled_bed(DemSystem& system, const RigConfig& config,
   system.shaker().apply(drive);
   // the bed settled on the plate at rest (z = 0); it starts where the drive puts the plate at t = 0
   const double start = system.shaker().at(0).displacement;
-  for (double& z : system.beads().z) z += start;
+  Beads& beads = system.beads();
+  for (double& z : beads.z) z += start;
+  // and at rest, as a bed poured into the cup is: the quench leaves speeds below settle_speed, not zero,
+  // and such random millimetre-per-second speeds desynchronise the beads' bounces from the first cycle
+  for (auto* v : {&beads.vx, &beads.vy, &beads.vz, &beads.wx, &beads.wy, &beads.wz})
+    std::fill(v->begin(), v->end(), 0.0);
   system.set_time(0);
   return report;
 }

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -72,6 +73,19 @@ class Section {
     if (x < min || x > max)
       fail(join(key), std::to_string(x), "is out of range; allowed: " + fmt(min) + " to " + fmt(max));
     target = static_cast<std::uint64_t>(x);
+  }
+  // a list of three numbers, each in `range`
+  void vector3(const std::string& key, std::array<double, 3>& target, Range range) {
+    YAML::Node v = take(key);
+    if (!v.IsDefined()) return;
+    std::array<double, 3> x;
+    bool ok = v.IsSequence() && v.size() == 3;
+    for (std::size_t k = 0; ok && k < 3; ++k)
+      ok = v[k].IsScalar() && YAML::convert<double>::decode(v[k], x[k]) && !is_bool(v[k]);
+    if (!ok) fail(join(key), YAML::Dump(v), "is not a list of three numbers [x, y, z]; each allowed: " + range.str());
+    for (double c : x)
+      if (!range.contains(c)) fail(join(key), fmt(c), "is out of range; each component allowed: " + range.str());
+    target = x;
   }
   void flag(const std::string& key, bool& target) {
     YAML::Node v = take(key);
@@ -194,6 +208,18 @@ void read_rig(const YAML::Node& root, const std::string& file, RigConfig& c) {
     e.number("min_frequency", c.envelope.min_frequency, open_lo(0, 1e4, "Hz"));
     e.number("max_frequency", c.envelope.max_frequency, open_lo(0, 1e4, "Hz"));
     e.number("max_relative_acceleration", c.envelope.max_relative_acceleration, open_lo(0, 1000, ""));
+    s.number("sensor_noise", c.sensor_noise, closed(0, 1e-3, "m"));
+  }
+  {
+    Section s = top.section("electrometer");
+    ElectrometerConfig& e = c.electrometer;
+    s.number("rate", e.rate, open_lo(0, 1e4, "Hz"));
+    s.number("range", e.range, open_lo(0, 1, "C"));
+    s.number("resolution", e.resolution, closed(0, 1e-6, "C"));
+    s.number("noise", e.noise, closed(0, 1e-6, "C"));
+    s.number("offset", e.offset, closed(-1e-6, 1e-6, "C"));
+    s.number("drift", e.drift, closed(-1e-6, 1e-6, "C/s"));
+    s.number("stale_after", e.stale_after, open_lo(0, 1e4, "s"));
   }
   {
     Section s = top.section("output");
@@ -202,6 +228,7 @@ void read_rig(const YAML::Node& root, const std::string& file, RigConfig& c) {
     s.number("bed_charge_rate", c.bed_charge_rate, closed(0, 1e5, "Hz"));
     s.number("collision_stats_rate", c.collision_stats_rate, closed(0, 1e5, "Hz"));
     s.number("collision_window", c.collision_window, open_lo(0, 1e4, "s"));
+    s.number("tf_rate", c.tf_rate, closed(0, 1e4, "Hz"));
     std::string compression = c.compress_lz4 ? "lz4" : "none";
     s.choice("compression", compression, {"none", "lz4"});
     c.compress_lz4 = compression == "lz4";
@@ -222,44 +249,79 @@ void read_charging(const YAML::Node& root, const std::string& file, RigConfig& c
   double interval = c.charging.field_refresh_interval;
   top.number("field_refresh_interval", interval, closed(1, 10000, "steps"));
   c.charging.field_refresh_interval = static_cast<int>(interval);
+  top.flag("plate_field", c.charging.plate_field);
+  top.vector3("external_field", c.charging.external_field, closed(-1e8, 1e8, "V/m"));
+  double threads = c.charging.field_threads;
+  top.number("field_threads", threads, closed(1, 2, "threads"));
+  c.charging.field_threads = static_cast<int>(threads);
   top.number("work_function_bead", c.bead_material.work_function, closed(0, 20, "eV"));
   top.number("work_function_box", c.box_material.work_function, closed(0, 20, "eV"));
 }
 
 }  // namespace
 
-RigConfig load_config(const std::string& rig_file, const std::string& charging_file,
-                      const std::vector<Override>& overrides) {
-  RigConfig c;
-  YAML::Node root = read_yaml(rig_file);
-  std::string name = rig_file;
-  if (!overrides.empty()) {
-    if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-    for (const Override& o : overrides) {
-      // walk "a.b.c" down the tree, making maps as needed, and put the value there
-      std::vector<YAML::Node> path{root};
-      std::string rest = o.key;
-      std::size_t dot;
-      while ((dot = rest.find('.')) != std::string::npos) {
-        YAML::Node next = path.back()[rest.substr(0, dot)];
-        path.push_back(next);
-        rest = rest.substr(dot + 1);
-      }
-      try {
-        path.back()[rest] = YAML::Load(o.value);
-      } catch (const YAML::Exception&) {
-        throw ConfigError("command line: " + o.key + " = " + o.value + " is not a value");
-      }
+namespace {
+
+// Puts each override "a.b.c = value" into `root`, making maps as needed.
+void apply_overrides(YAML::Node& root, const std::vector<const Override*>& overrides) {
+  if (overrides.empty()) return;
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  for (const Override* o : overrides) {
+    std::vector<YAML::Node> path{root};
+    std::string rest = o->key;
+    std::size_t dot;
+    while ((dot = rest.find('.')) != std::string::npos) {
+      YAML::Node next = path.back()[rest.substr(0, dot)];
+      path.push_back(next);
+      rest = rest.substr(dot + 1);
     }
-    name += " with command-line overrides";
+    try {
+      path.back()[rest] = YAML::Load(o->value);
+    } catch (const YAML::Exception&) {
+      throw ConfigError("command line: " + o->key + " = " + o->value + " is not a value");
+    }
   }
+}
+
+}  // namespace
+
+RigConfig load_config_trees(const YAML::Node& rig, const std::string& rig_name, const YAML::Node& charging,
+                            const std::string& charging_name, const std::vector<Override>& overrides) {
+  // "charging.KEY=VALUE" overrides the charging tree's KEY; every other key the rig tree's
+  std::vector<const Override*> rig_overrides, charging_overrides;
+  std::vector<Override> stripped;
+  stripped.reserve(overrides.size());
+  for (const Override& o : overrides) {
+    if (o.key.rfind("charging.", 0) == 0) {
+      stripped.push_back({o.key.substr(9), o.value});
+      charging_overrides.push_back(&stripped.back());
+    } else {
+      rig_overrides.push_back(&o);
+    }
+  }
+  RigConfig c;
+  YAML::Node root = YAML::Clone(rig);
+  std::string name = rig_name;
+  apply_overrides(root, rig_overrides);
+  if (!rig_overrides.empty()) name += " with overrides";
   read_rig(root, name, c);
   c.source = name;
-  if (!charging_file.empty()) {
-    read_charging(read_yaml(charging_file), charging_file, c);
-    c.source += ", " + charging_file;
+  if (charging.IsDefined() || !charging_overrides.empty()) {
+    YAML::Node tree = charging.IsDefined() ? YAML::Clone(charging) : YAML::Node(YAML::NodeType::Map);
+    std::string tree_name = charging.IsDefined() ? charging_name : "charging defaults";
+    apply_overrides(tree, charging_overrides);
+    if (!charging_overrides.empty()) tree_name += " with overrides";
+    read_charging(tree, tree_name, c);
+    c.source += ", " + tree_name;
   }
   return c;
+}
+
+RigConfig load_config(const std::string& rig_file, const std::string& charging_file,
+                      const std::vector<Override>& overrides) {
+  const YAML::Node charging =
+      charging_file.empty() ? YAML::Node(YAML::NodeType::Undefined) : read_yaml(charging_file);
+  return load_config_trees(read_yaml(rig_file), rig_file, charging, charging_file, overrides);
 }
 
 double shortest_contact_duration(const RigConfig& c) {

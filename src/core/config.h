@@ -1,10 +1,13 @@
 // Rig configuration (config/rig.yaml, config/charging.yaml): every key checked on load.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <yaml-cpp/yaml.h>
 
 #include "core/contact_law.h"
 #include "core/shaker.h"
@@ -29,7 +32,22 @@ struct ChargingConfig {  // MODEL.md §5
   double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
   double initial_charge = 0;          // q0 per bead, C
   bool reference_field = false;       // true: direct sum every step (the reference path)
-  int field_refresh_interval = 20;    // steps between direct sums in the production path
+  int field_refresh_interval = 30;    // steps between direct sums in the production path
+  int field_threads = 2;              // threads of the production field (1 or 2)
+  // Optional fields (MODEL.md §4), off by default; both act on beads and at contacts.
+  bool plate_field = false;                      // field of the plate's charge as a uniform disc
+  std::array<double, 3> external_field{0, 0, 0};  // V/m, uniform
+};
+
+// The virtual Faraday cup + electrometer (RIG.md): what the instrument adds to the true charge.
+struct ElectrometerConfig {
+  double rate = 10;              // Hz of sim time, electrometer/reading
+  double range = 2e-6;           // C, full scale; |reading| above it is over-range
+  double resolution = 0;         // C, readings are multiples of it (0: exact)
+  double noise = 0;              // C, standard deviation of Gaussian noise per reading
+  double offset = 0;             // C, added to every reading
+  double drift = 0;              // C/s of sim time, added as drift × t
+  double stale_after = 1.0;      // s of sim time without bed/charge before readings are invalid
 };
 
 struct RigConfig {
@@ -59,6 +77,9 @@ struct RigConfig {
   // MODEL.md §3, RIG.md
   ShakerDrive drive;                  // the drive from t = 0
   ShakerEnvelope envelope;
+  double sensor_noise = 0;            // m, standard deviation of the laser sensor's displacement noise
+
+  ElectrometerConfig electrometer;
 
   ChargingConfig charging;
 
@@ -68,6 +89,7 @@ struct RigConfig {
   double bed_charge_rate = 100;
   double collision_stats_rate = 10;
   double collision_window = 3.0;      // s, moving window of collisions/stats (MODEL.md §6)
+  double tf_rate = 100;               // Hz: rig → plate transform (nodes only)
   bool compress_lz4 = false;
   double duration = 20;               // s of vibration after settling
 
@@ -87,6 +109,11 @@ struct Override {
 // of rig.yaml), checking every key; throws ConfigError.
 RigConfig load_config(const std::string& rig_file, const std::string& charging_file = "",
                       const std::vector<Override>& overrides = {});
+
+// The same from parsed YAML trees (the ROS nodes get them from the parameter server); `rig_name` and
+// `charging_name` name where they came from in messages. An undefined charging tree: charging defaults.
+RigConfig load_config_trees(const YAML::Node& rig, const std::string& rig_name, const YAML::Node& charging,
+                            const std::string& charging_name, const std::vector<Override>& overrides = {});
 
 // Cross-key checks: the bed fits in the box, the time step resolves the stiffest contact, the
 // drive is inside the envelope. Throws ConfigError; returns warnings (one line each).

@@ -24,7 +24,8 @@ DemSystem::DemSystem(const RigConfig& c)
   law_.relaxation_fraction = c.charging.relaxation_fraction;
   law_.time_step = c.time_step;
   wall_potential_ = c.box_material.work_function - c.bead_material.work_function;
-  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, 1);
+  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, c.charging.field_threads);
+  applied_.configure(c.charging.plate_field, c.charging.external_field, c.box_radius);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;
   box_.lid_height = c.lid_height;
@@ -269,18 +270,30 @@ void DemSystem::wall_forces() {
   }
 }
 
-// Field component along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ from all charges but i and j.
+// The optional applied fields at the contact point c = x_i + (R_i − δ/2) n̂, along n̂.
+double DemSystem::applied_normal_at_contact(int i, double nx, double ny, double nz, double overlap) const {
+  const Beads& b = beads_;
+  const double reach = b.radius[i] - 0.5 * overlap;
+  double ax = 0, ay = 0, az = 0;
+  add_applied_field(b.x[i] + reach * nx, b.y[i] + reach * ny, b.z[i] + reach * nz, ax, ay, az);
+  return ax * nx + ay * ny + az * nz;
+}
+
+// Field component along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ from all charges but i and j,
+// plus the optional applied fields at c.
 double DemSystem::others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const {
   const Beads& b = beads_;
+  const double reach = b.radius[i] - 0.5 * overlap;
+  const double cx = b.x[i] + reach * nx, cy = b.y[i] + reach * ny, cz = b.z[i] + reach * nz;
+  const double applied = applied_.active() ? applied_normal_at_contact(i, nx, ny, nz, overlap) : 0.0;
   if (reference_field_) {
-    const double reach = b.radius[i] - 0.5 * overlap;
     double ex, ey, ez;
-    field_at_point(b, b.x[i] + reach * nx, b.y[i] + reach * ny, b.z[i] + reach * nz, i, j, ex, ey, ez);
-    return ex * nx + ey * ny + ez * nz;
+    field_at_point(b, cx, cy, cz, i, j, ex, ey, ez);
+    return ex * nx + ey * ny + ez * nz + applied;
   }
   // production: the others' field at x_i (from the field solver, minus j's own share) stands for the
   // field at c, one radius away; the two bodies in contact, which dominate, are exact below
-  double e = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz;
+  double e = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz + applied;
   if (j >= 0) {
     const double dx = b.x[i] - b.x[j], dy = b.y[i] - b.y[j], dz = b.z[i] - b.z[j];
     const double r2 = dx * dx + dy * dy + dz * dz;
@@ -296,8 +309,19 @@ void DemSystem::exchange_pair_charge(int i, int j, double nx, double ny, double 
   if (area_growth > 0) {
     // field at c along n̂: the others, plus i (+k q_i/|c − x_i|²) and j (−k q_j/|c − x_j|²)
     const double to_i = beads_.radius[i] - 0.5 * overlap, to_j = dist - to_i;
-    const double field_normal = others_field_normal(i, j, nx, ny, nz, overlap) +
-                                kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
+    double field_normal;
+    if (reference_field_) {
+      field_normal = others_field_normal(i, j, nx, ny, nz, overlap) +
+                     kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
+    } else {
+      // the solver's E at x_i holds j's −k q_j n̂/dist² already: take it out, put j in at c, add i;
+      // one division for all three (this runs for every loading contact at every step)
+      const double inv_ij = 1.0 / (to_i * to_j * dist);
+      const double inv_i = inv_ij * to_j * dist, inv_j = inv_ij * to_i * dist, inv_d = inv_ij * to_i * to_j;
+      field_normal = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz +
+                     kCoulombConstant * (q[j] * (inv_d * inv_d - inv_j * inv_j) + q[i] * inv_i * inv_i);
+      if (applied_.active()) field_normal += applied_normal_at_contact(i, nx, ny, nz, overlap);
+    }
     dq = law_.transfer(area_growth, 0.0, field_normal);  // glass–glass: no contact potential
     collisions_.transferred[kBeadBead] += std::abs(dq);
   } else if (area_growth < 0) {
@@ -355,6 +379,15 @@ void DemSystem::coulomb_forces() {
     fx[i] += q[i] * ex[i];
     fy[i] += q[i] * ey[i];
     fz[i] += q[i] * ez[i];
+  }
+  if (!applied_.active()) return;
+  const Beads& b = beads_;
+  for (std::size_t i = 0; i < n; ++i) {
+    double ax = 0, ay = 0, az = 0;
+    add_applied_field(b.x[i], b.y[i], b.z[i], ax, ay, az);
+    fx[i] += q[i] * ax;
+    fy[i] += q[i] * ay;
+    fz[i] += q[i] * az;
   }
 }
 

@@ -4,8 +4,10 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <vector>
 
+#include "core/applied_field.h"
 #include "core/beads.h"
 #include "core/charging.h"
 #include "core/config.h"
@@ -87,6 +89,17 @@ class DemSystem {
   const FieldSolver& field() const { return field_; }
   FieldSolver& field() { return field_; }
   const ChargingLaw& charging_law() const { return law_; }
+  // The optional fields (plate disc, external) at a point, V/m, added to e; for tests and the tools.
+  void add_applied_field(double x, double y, double z, double& ex, double& ey, double& ez) const {
+    applied_.add(x, y, z, plate_.displacement, wall_charge_[kPlate], ex, ey, ez);
+  }
+
+  // The full state (time, beads, charges, wall accounts, collision counters, contact history, drives)
+  // as text, and back: a run restored from it continues as the saved one would have, bit for bit with
+  // mechanics only; with charging the production field restarts its extrapolation (within its error
+  // bound of the uninterrupted run). restore() throws std::runtime_error on a malformed checkpoint.
+  void save(std::ostream& out) const;
+  void restore(std::istream& in);
 
   double kinetic_energy() const;           // J, translational + rotational
   double potential_energy() const;         // J, gravitational, relative to z = 0
@@ -118,12 +131,14 @@ class DemSystem {
   ChargingLaw law_;
   double wall_potential_ = 0;  // V, (φ_box − φ_bead)/e: positive charges the bead positive
   FieldSolver field_;
+  AppliedField applied_;  // optional plate-disc and external fields
   double wall_charge_[kWallCount] = {0, 0, 0};
   // Kahan compensation of the wall accounts: they take millions of tiny increments on a large total
   double wall_charge_error_[kWallCount] = {0, 0, 0};
   CollisionCounters collisions_;
   void coulomb_forces();
   double others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const;
+  double applied_normal_at_contact(int i, double nx, double ny, double nz, double overlap) const;
   void exchange_pair_charge(int i, int j, double nx, double ny, double nz, double dist, double overlap,
                             double area_growth);
   void exchange_wall_charge(int i, int wall, double nx, double ny, double nz, double overlap, double area_growth);

@@ -1,6 +1,9 @@
 #include "core/field.h"
 
+#include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "core/charging.h"
@@ -14,23 +17,45 @@ void direct_field(const Beads& b, double* __restrict ex, double* __restrict ey, 
   const double* __restrict y = b.y.data();
   const double* __restrict z = b.z.data();
   const double* __restrict q = b.charge.data();
+  // kLanes partial sums per target, each over a fixed subset of j and added in a fixed order at the end:
+  // the compiler vectorises across lanes (no reordering of any one sum), so the result is the same on
+  // every run and on one thread or two
+  constexpr std::size_t kLanes = 8;
+  const std::size_t blocked = n - n % kLanes;
   for (std::size_t i = first; i < last; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i];
-    double sx = 0, sy = 0, sz = 0;
-    // all j, i included: its own term is skipped by the mask (r² = 0), keeping the loop vectorisable
-    for (std::size_t j = 0; j < n; ++j) {
+    double sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+    for (std::size_t j0 = 0; j0 < blocked; j0 += kLanes) {
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t j = j0 + l;
+        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        // i's own term (r² = 0) is masked, keeping the loop branch-free
+        const double safe = r2 > 0 ? r2 : 1.0;
+        const double w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0;
+        sx[l] += w * dx;
+        sy[l] += w * dy;
+        sz[l] += w * dz;
+      }
+    }
+    for (std::size_t j = blocked; j < n; ++j) {
       const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double safe = r2 > 0 ? r2 : 1.0;
-      const double inv = 1.0 / (safe * std::sqrt(safe));
-      const double w = r2 > 0 ? q[j] * inv : 0.0;
-      sx += w * dx;
-      sy += w * dy;
-      sz += w * dz;
+      const double w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0;
+      sx[j - blocked] += w * dx;
+      sy[j - blocked] += w * dy;
+      sz[j - blocked] += w * dz;
     }
-    ex[i] = kCoulombConstant * sx;
-    ey[i] = kCoulombConstant * sy;
-    ez[i] = kCoulombConstant * sz;
+    double tx = 0, ty = 0, tz = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      tx += sx[l];
+      ty += sy[l];
+      tz += sz[l];
+    }
+    ex[i] = kCoulombConstant * tx;
+    ey[i] = kCoulombConstant * ty;
+    ez[i] = kCoulombConstant * tz;
   }
 }
 
@@ -54,12 +79,99 @@ void field_at_point(const Beads& b, double px, double py, double pz, long skip_a
   ez = kCoulombConstant * sz;
 }
 
+struct HelperThread::State {
+  std::mutex mutex;
+  std::condition_variable wake, done;
+  Job job = nullptr;
+  void* context = nullptr;
+  bool pending = false, quit = false;
+  std::thread thread;
+};
+
+HelperThread::HelperThread() : state_(new State) {
+  State* s = state_;
+  s->thread = std::thread([s] {
+    std::unique_lock<std::mutex> lock(s->mutex);
+    while (true) {
+      s->wake.wait(lock, [s] { return s->pending || s->quit; });
+      if (s->quit) return;
+      lock.unlock();
+      s->job(s->context);
+      lock.lock();
+      s->pending = false;
+      s->done.notify_one();
+    }
+  });
+}
+
+HelperThread::~HelperThread() {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->quit = true;
+  }
+  state_->wake.notify_one();
+  state_->thread.join();
+  delete state_;
+}
+
+void HelperThread::start(Job job, void* context) {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->job = job;
+    state_->context = context;
+    state_->pending = true;
+  }
+  state_->wake.notify_one();
+}
+
+void HelperThread::wait() {
+  std::unique_lock<std::mutex> lock(state_->mutex);
+  state_->done.wait(lock, [this] { return !state_->pending; });
+}
+
+FieldSolver::FieldSolver(const FieldSolver& o) { *this = o; }
+
+FieldSolver& FieldSolver::operator=(const FieldSolver& o) {
+  if (this == &o) return *this;
+  std::unique_ptr<HelperThread> keep = std::move(helper_);
+  ex = o.ex; ey = o.ey; ez = o.ez;
+  reference_ = o.reference_;
+  refresh_interval_ = o.refresh_interval_;
+  threads_ = o.threads_;
+  have_previous_ = o.have_previous_;
+  next_refresh_ = o.next_refresh_;
+  last_refresh_step_ = o.last_refresh_step_;
+  refreshes_ = o.refreshes_;
+  cur_x_ = o.cur_x_; cur_y_ = o.cur_y_; cur_z_ = o.cur_z_;
+  prev_x_ = o.prev_x_; prev_y_ = o.prev_y_; prev_z_ = o.prev_z_;
+  helper_ = std::move(keep);
+  if (!helper_ && threads_ > 1 && !reference_) helper_ = std::make_unique<HelperThread>();
+  return *this;
+}
+
 void FieldSolver::configure(bool reference, int refresh_interval, int threads) {
   reference_ = reference;
   refresh_interval_ = refresh_interval < 1 ? 1 : refresh_interval;
-  threads_ = threads < 1 ? 1 : threads;
+  threads_ = threads < 1 ? 1 : (threads > 2 ? 2 : threads);
+  // started here, once, so that no step ever starts a thread
+  if (threads_ > 1 && !reference_ && !helper_) helper_ = std::make_unique<HelperThread>();
   reset();
 }
+
+namespace {
+
+struct HalfJob {
+  const Beads* beads;
+  double *ex, *ey, *ez;
+  std::size_t first, last;
+};
+
+void run_half(void* context) {
+  const HalfJob* job = static_cast<const HalfJob*>(context);
+  direct_field(*job->beads, job->ex, job->ey, job->ez, job->first, job->last);
+}
+
+}  // namespace
 
 void FieldSolver::refresh(const Beads& b) {
   const std::size_t n = b.size();
@@ -69,14 +181,14 @@ void FieldSolver::refresh(const Beads& b) {
   cur_x_.resize(n);
   cur_y_.resize(n);
   cur_z_.resize(n);
-  if (threads_ == 1 || n < 256) {
+  if (threads_ == 1 || !helper_ || n < 256) {
     direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data());
   } else {
-    // two halves of the targets, each summed in the same order as on one thread
-    const std::size_t half = n / 2;
-    std::thread worker([&] { direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data(), half, n); });
-    direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data(), 0, half);
-    worker.join();
+    // two halves of the targets, each E_i summed in the same order as on one thread
+    HalfJob job{&b, cur_x_.data(), cur_y_.data(), cur_z_.data(), n / 2, n};
+    helper_->start(run_half, &job);
+    direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data(), 0, n / 2);
+    helper_->wait();
   }
   ++refreshes_;
 }
@@ -100,10 +212,19 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   }
   // linear extrapolation from the last two refreshes (constant after a gap)
   const double a = have_previous_ ? double(step - last_refresh_step_) / refresh_interval_ : 0.0;
+  double* __restrict fx = ex.data();
+  double* __restrict fy = ey.data();
+  double* __restrict fz = ez.data();
+  const double* __restrict cx = cur_x_.data();
+  const double* __restrict cy = cur_y_.data();
+  const double* __restrict cz = cur_z_.data();
+  const double* __restrict px = have_previous_ ? prev_x_.data() : cx;
+  const double* __restrict py = have_previous_ ? prev_y_.data() : cy;
+  const double* __restrict pz = have_previous_ ? prev_z_.data() : cz;
   for (std::size_t i = 0; i < n; ++i) {
-    ex[i] = cur_x_[i] + (have_previous_ ? a * (cur_x_[i] - prev_x_[i]) : 0.0);
-    ey[i] = cur_y_[i] + (have_previous_ ? a * (cur_y_[i] - prev_y_[i]) : 0.0);
-    ez[i] = cur_z_[i] + (have_previous_ ? a * (cur_z_[i] - prev_z_[i]) : 0.0);
+    fx[i] = cx[i] + a * (cx[i] - px[i]);
+    fy[i] = cy[i] + a * (cy[i] - py[i]);
+    fz[i] = cz[i] + a * (cz[i] - pz[i]);
   }
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/beads.h"
@@ -17,11 +18,37 @@ void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
 void field_at_point(const Beads& beads, double x, double y, double z, long skip_a, long skip_b, double& ex,
                     double& ey, double& ez);
 
-// The field the simulation uses. Reference mode: the direct sum every step. Production mode: the direct
-// sum every `refresh_interval` steps on two threads, linearly extrapolated in between from the last two
-// refreshes. Both give the same field on one thread or two (each E_i is summed in one fixed order).
+// Runs one job on a second thread, started once and reused: a refresh every few steps must not start a
+// thread (that allocates) nor pay its start-up.
+class HelperThread {
+ public:
+  using Job = void (*)(void* context);
+  HelperThread();
+  ~HelperThread();
+  HelperThread(const HelperThread&) = delete;
+  HelperThread& operator=(const HelperThread&) = delete;
+  void start(Job job, void* context);  // returns at once; the job runs on the helper
+  void wait();                         // until the job started last has finished
+
+ private:
+  struct State;
+  State* state_;
+};
+
+// The field the simulation uses. Reference mode: the direct sum every step. Production mode (multi-rate):
+// the direct sum every `refresh_interval` steps (on one thread or two), linearly extrapolated in between
+// from the last two refreshes. Each E_i is summed in one fixed order: one thread or two give the same
+// field. (A near/far split, near pairs exact every step, was measured and dropped: at the interval
+// that meets the error bound it halved the error but cost more than the whole refresh.)
 class FieldSolver {
  public:
+  FieldSolver() = default;
+  FieldSolver(const FieldSolver& other);  // the data, and a helper thread of its own
+  FieldSolver& operator=(const FieldSolver& other);
+  FieldSolver(FieldSolver&&) noexcept = default;
+  FieldSolver& operator=(FieldSolver&&) noexcept = default;
+  ~FieldSolver() = default;
+
   void configure(bool reference, int refresh_interval, int threads);
   // The field at step `step` for the current positions and charges.
   void update(const Beads& beads, std::uint64_t step);
@@ -29,14 +56,17 @@ class FieldSolver {
 
   std::vector<double> ex, ey, ez;  // V/m, at the bead centres
   std::uint64_t refreshes() const { return refreshes_; }
+  int threads() const { return threads_; }
 
  private:
   void refresh(const Beads& beads);
+
   bool reference_ = true;
   int refresh_interval_ = 1, threads_ = 1;
   bool have_previous_ = false;
   std::uint64_t next_refresh_ = 0, last_refresh_step_ = 0, refreshes_ = 0;
-  std::vector<double> cur_x_, cur_y_, cur_z_, prev_x_, prev_y_, prev_z_;  // refreshed fields
+  std::vector<double> cur_x_, cur_y_, cur_z_, prev_x_, prev_y_, prev_z_;  // refreshed fields, V/m
+  std::unique_ptr<HelperThread> helper_;
 };
 
 }  // namespace tribo

@@ -40,6 +40,10 @@ class NeighbourList {
   std::vector<int> neighbour;  // j > i, ascending per i
   std::vector<int> owner;      // i of each slot, so the pair loop can run flat over slots
   PairSlots slots;
+  // positions at the last build (a checkpoint keeps them: the same build gives the same list)
+  const std::vector<double>& built_x() const { return x0_; }
+  const std::vector<double>& built_y() const { return y0_; }
+  const std::vector<double>& built_z() const { return z0_; }
 
  private:
   double cutoff_ = 0, skin_ = 0, box_radius_ = 0;

@@ -23,6 +23,12 @@ void ShakerMotion::apply(const ShakerDrive& drive) {
   segments_.push_back({drive, start_amplitude});
 }
 
+std::vector<ShakerDrive> ShakerMotion::drives() const {
+  std::vector<ShakerDrive> d;
+  for (std::size_t k = 1; k < segments_.size(); ++k) d.push_back(segments_[k].drive);
+  return d;
+}
+
 ShakerDrive ShakerMotion::continued(double t0, bool enabled, double frequency, double amplitude,
                                     double ramp_duration) const {
   const PlateState now = at(t0);

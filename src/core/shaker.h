@@ -42,6 +42,9 @@ class ShakerMotion {
   PlateState at(double t) const;
   const ShakerDrive& drive_at(double t) const;
   const ShakerDrive& latest() const { return segments_.back().drive; }
+  // The drives applied, in order (the rest state before the first is implied): apply() them to a
+  // fresh ShakerMotion to rebuild this one.
+  std::vector<ShakerDrive> drives() const;
 
  private:
   struct Segment {

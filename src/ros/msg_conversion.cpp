@@ -86,4 +86,41 @@ ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg) {
   return d;
 }
 
+tribo_rig::BedCharge bed_charge_msg(const DemSystem& system, double bed_mass) {
+  tribo_rig::BedCharge msg;
+  msg.header.stamp = to_ros_time(system.time());
+  msg.header.frame_id = kRigFrame;
+  msg.bead_charge = system.bead_charge();
+  msg.plate_charge = system.wall_charge()[kPlate];
+  msg.side_wall_charge = system.wall_charge()[kSideWall];
+  msg.lid_charge = system.wall_charge()[kLid];
+  msg.bead_count = static_cast<uint32_t>(system.beads().size());
+  msg.bed_mass = bed_mass;
+  return msg;
+}
+
+namespace {
+tribo_rig::ContactTypeStats to_msg(const ContactTypeWindow& w) {
+  tribo_rig::ContactTypeStats msg;
+  msg.count = static_cast<uint32_t>(w.count);
+  msg.rate = w.rate;
+  msg.mean_impact_speed = w.mean_impact_speed;
+  msg.charge_transferred = w.mean_transferred;
+  msg.charge_relaxed = w.mean_relaxed;
+  return msg;
+}
+}  // namespace
+
+tribo_rig::CollisionStats to_msg(const WindowStats& stats, double t) {
+  tribo_rig::CollisionStats msg;
+  msg.header.stamp = to_ros_time(t);
+  msg.header.frame_id = kRigFrame;
+  msg.window = stats.window;
+  msg.bead_bead = to_msg(stats.type[kBeadBead]);
+  msg.bead_plate = to_msg(stats.type[kBeadPlate]);
+  msg.bead_side_wall = to_msg(stats.type[kBeadSideWall]);
+  msg.bead_lid = to_msg(stats.type[kBeadLid]);
+  return msg;
+}
+
 }  // namespace tribo

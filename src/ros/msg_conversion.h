@@ -2,11 +2,14 @@
 #pragma once
 
 #include <tribo_rig/BedCharge.h>
+#include <tribo_rig/CollisionStats.h>
 #include <tribo_rig/ParticleStates.h>
 #include <tribo_rig/ShakerDrive.h>
 #include <tribo_rig/ShakerState.h>
 
 #include "core/beads.h"
+#include "core/collision_window.h"
+#include "core/dem.h"
 #include "core/shaker.h"
 
 namespace tribo {
@@ -22,5 +25,8 @@ void from_msg(const tribo_rig::ParticleStates& msg, Beads& beads, double density
 tribo_rig::ShakerState to_msg(const PlateState& plate, double t, double gravity);
 tribo_rig::ShakerDrive to_msg(const ShakerDrive& drive);
 ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg);
+// The bed's charge and the wall accounts; bed_mass (kg) of the simulated beads.
+tribo_rig::BedCharge bed_charge_msg(const DemSystem& system, double bed_mass);
+tribo_rig::CollisionStats to_msg(const WindowStats& stats, double t);
 
 }  // namespace tribo

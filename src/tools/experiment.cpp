@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "ros/msg_conversion.h"
-#include <tribo_rig/BedCharge.h>
+#include "ros/rig_outputs.h"
 
 namespace tribo {
 namespace {
@@ -25,6 +25,23 @@ std::uint64_t interval_steps(double rate, double dt) {
   if (rate <= 0) return 0;
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (rate * dt))));
 }
+
+// The rig's outputs into a bag, stamped in sim time.
+class BagSink : public OutputSink {
+ public:
+  explicit BagSink(rosbag::Bag& bag) : bag_(bag) {}
+  void particle_states(const tribo_rig::ParticleStates& m) override { write(kParticleStatesTopic, m); }
+  void shaker_state(const tribo_rig::ShakerState& m) override { write(kShakerStateTopic, m); }
+  void bed_charge(const tribo_rig::BedCharge& m) override { write(kBedChargeTopic, m); }
+  void collision_stats(const tribo_rig::CollisionStats& m) override { write(kCollisionStatsTopic, m); }
+
+ private:
+  template <class M>
+  void write(const char* topic, const M& m) {
+    bag_.write(topic, std::max(m.header.stamp, ros::TIME_MIN), m);
+  }
+  rosbag::Bag& bag_;
+};
 
 }  // namespace
 
@@ -58,38 +75,12 @@ RunResult run_experiment(const RunOptions& options) {
   }
   const double dt = config.time_step;
   const std::uint64_t total = static_cast<std::uint64_t>(std::llround(config.duration / dt));
-  const std::uint64_t every_states = interval_steps(config.particle_states_rate, dt);
-  const std::uint64_t every_shaker = interval_steps(config.shaker_state_rate, dt);
   const std::uint64_t every_height = interval_steps(1000.0, dt);
-  const std::uint64_t every_charge = interval_steps(config.bed_charge_rate, dt);
-  const double bed_mass = system.beads().size() * config.bead_mass();  // kg, of the simulated beads
-  tribo_rig::ParticleStates states;
-
+  RigOutputs outputs(config, system);
+  const double bed_mass = outputs.bed_mass();
+  BagSink sink(bag);
   auto write_outputs = [&](std::uint64_t step) {
-    if (!record) return;
-    const double t = system.time();
-    if (every_shaker && step % every_shaker == 0) {
-      bag.write("shaker/state", bag_time(t), to_msg(system.plate(), t, config.gravity));
-      ++result.messages;
-    }
-    if (every_charge && step % every_charge == 0) {
-      tribo_rig::BedCharge msg;
-      msg.header.stamp = to_ros_time(t);
-      msg.header.frame_id = kRigFrame;
-      msg.bead_charge = system.bead_charge();
-      msg.plate_charge = system.wall_charge()[kPlate];
-      msg.side_wall_charge = system.wall_charge()[kSideWall];
-      msg.lid_charge = system.wall_charge()[kLid];
-      msg.bead_count = static_cast<uint32_t>(system.beads().size());
-      msg.bed_mass = bed_mass;
-      bag.write("bed/charge", bag_time(t), msg);
-      ++result.messages;
-    }
-    if (every_states && step % every_states == 0) {
-      to_msg(system.beads(), t, states);
-      bag.write("particles/states", bag_time(t), states);
-      ++result.messages;
-    }
+    if (record) result.messages += outputs.emit(step, system, sink);
   };
 
   HeightStats sum;

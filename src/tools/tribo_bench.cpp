@@ -2,7 +2,9 @@
 // optionally writes bead heights for the cross-check with LAMMPS. scripts/bench drives it.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -10,11 +12,14 @@
 
 #include "core/bed.h"
 #include "core/config.h"
+#include "core/field.h"
 
 int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml";
   std::vector<tribo::Override> overrides;
   double warm = 0.5, timed = 0.2, sample_every = 1e-3;  // s of sim time
+  double jitter = 0;                                      // m/s
+  int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
   if (argc % 2 == 0) {
     std::fprintf(stderr, "tribo_bench: option %s needs a value\n", argv[argc - 1]);
@@ -33,6 +38,8 @@ int main(int argc, char** argv) {
     else if (arg == "--heights") heights_file = v;
     else if (arg == "--export-lammps") lammps_file = v;
     else if (arg == "--name") name = v;
+    else if (arg == "--jitter") jitter = std::atof(v.c_str());
+    else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "tribo_bench: unknown option %s\n", arg.c_str());
       return 2;
@@ -48,6 +55,19 @@ int main(int argc, char** argv) {
   }
   tribo::DemSystem system(config);
   const tribo::SettleReport settle = tribo::build_settled_bed(system, config);
+  if (jitter > 0) {
+    // A settled bed starts in lockstep: identical beads at rest bounce identically until contacts
+    // break the symmetry, and how soon that happens depends on round-off. The cross-check gives both
+    // codes the same seeded random velocities (uniform in ±jitter per component) and no contact history.
+    tribo::Random rng(config.seed + 0x6a177e5);
+    tribo::Beads& b = system.beads();
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      b.vx[i] = rng.uniform(-jitter, jitter);
+      b.vy[i] = rng.uniform(-jitter, jitter);
+      b.vz[i] = rng.uniform(-jitter, jitter);
+    }
+    system.reset_contacts();
+  }
   if (!lammps_file.empty()) {
     // the settled bed as a LAMMPS data file (atom_style sphere: id type diameter density x y z), so
     // that the peer starts from the very bed we start from
@@ -60,6 +80,10 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < b.size(); ++i)
       f << i + 1 << " 1 " << 2 * b.radius[i] << ' ' << config.bead_material.density << ' ' << b.x[i] << ' '
         << b.y[i] << ' ' << b.z[i] << '\n';
+    f << "\nVelocities\n\n";  // id vx vy vz wx wy wz
+    for (std::size_t i = 0; i < b.size(); ++i)
+      f << i + 1 << ' ' << b.vx[i] << ' ' << b.vy[i] << ' ' << b.vz[i] << ' ' << b.wx[i] << ' ' << b.wy[i]
+        << ' ' << b.wz[i] << '\n';
   }
   const double dt = config.time_step;
   system.run(static_cast<std::uint64_t>(warm / dt));
@@ -81,15 +105,34 @@ int main(int argc, char** argv) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // the production field against the direct sum at the same instant (MODEL.md §4), worst snapshot
+  double field_error = -1;
+  if (field_snapshots > 0 && system.charging_enabled()) {
+    const tribo::Beads& b = system.beads();
+    std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
+    field_error = 0;
+    for (int k = 0; k < field_snapshots; ++k) {
+      system.run(1013);  // not a multiple of the refresh interval
+      tribo::direct_field(b, ex.data(), ey.data(), ez.data());
+      double err2 = 0;
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const double dx = system.field().ex[i] - ex[i], dy = system.field().ey[i] - ey[i],
+                     dz = system.field().ez[i] - ez[i], e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
+        if (e2 > 0) err2 += (dx * dx + dy * dy + dz * dz) / e2;
+      }
+      field_error = std::max(field_error, std::sqrt(err2 / b.size()));
+    }
+  }
   struct rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   const double n = static_cast<double>(system.beads().size());
   std::printf("{\"name\": \"%s_%d\", \"beads\": %d, \"ns_per_particle_step\": %.4f, "
               "\"real_time_factor\": %.4f, \"peak_rss_mb\": %.2f, \"steps\": %llu, \"settled\": %s, "
-              "\"neighbour_builds\": %llu}\n",
+              "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
-              static_cast<unsigned long long>(system.neighbours().builds()));
+              static_cast<unsigned long long>(system.neighbours().builds()),
+              system.charging_enabled() ? "true" : "false", field_error);
   return 0;
 }

@@ -66,7 +66,7 @@ TEST(BedTest, SameSeedGivesTheSameRunBitForBit) {
 TEST(NeighbourListTest, ListHoldsEveryPairInContact) {
   // after a stretch of vibration, every overlapping pair found by brute force is in the list
   RigConfig c;
-  c.bed_mass = 4e-3;
+  c.bed_mass = 8e-3;  // several layers: pairs in contact from the start
   c.settle_time_max = 0.3;
   DemSystem s(c);
   build_settled_bed(s, c);

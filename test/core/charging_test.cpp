@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/bed.h"
 #include "core/charging.h"
@@ -109,6 +110,8 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
 }
 
 TEST(FieldTest, ProductionFieldMeetsTheErrorBoundAgainstTheDirectSum) {
+  // MODEL.md §4: RMS relative error of E over all beads ≤ 1e-3 against the direct sum at the same
+  // instant, at every one of 12 snapshots spread over the refresh cycle (the default production path)
   for (double mass : {1e-3, 8e-3}) {
     RigConfig c;
     c.bed_mass = mass;
@@ -119,20 +122,47 @@ TEST(FieldTest, ProductionFieldMeetsTheErrorBoundAgainstTheDirectSum) {
     // give the bed the strongly inhomogeneous charge of a charging run, then let it move
     Random rng(11);
     for (double& q : s.beads().charge) q = 3e-10 * rng.uniform() * (rng.uniform() < 0.8 ? 1 : -0.3);
-    s.run(20037);  // not a multiple of the refresh interval: the extrapolated field is checked
+    s.run(20000);
     const Beads& b = s.beads();
     std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
-    direct_field(b, ex.data(), ey.data(), ez.data());
-    double err2 = 0, ref2 = 0;
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
-      err2 += (dx * dx + dy * dy + dz * dz) / (ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i]);
-      ref2 += 1;
+    double worst = 0;
+    for (int snapshot = 0; snapshot < 12; ++snapshot) {
+      s.run(1013);  // not a multiple of the refresh interval: every phase of the extrapolation is seen
+      direct_field(b, ex.data(), ey.data(), ez.data());
+      double err2 = 0;
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
+        err2 += (dx * dx + dy * dy + dz * dz) / (ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i]);
+      }
+      const double rms = std::sqrt(err2 / b.size());
+      EXPECT_LE(rms, 1e-3) << mass * 1e3 << " g bed, snapshot " << snapshot << ": RMS relative error of E";
+      worst = std::max(worst, rms);
     }
-    const double rms = std::sqrt(err2 / ref2);
-    EXPECT_LE(rms, 1e-3) << mass * 1e3 << " g bed: RMS relative error of E";
-    RecordProperty("field_rms_error_" + std::to_string(int(mass * 1e3)) + "g", std::to_string(rms));
+    RecordProperty("field_rms_error_" + std::to_string(int(mass * 1e3)) + "g", std::to_string(worst));
   }
+}
+
+TEST(FieldTest, ProductionFieldLeavesTheChargeHistoryUnchanged) {
+  // MODEL.md §4: "no measurable change in Q(t)": a 1 g bed charged with the reference path (the direct
+  // sum every step, and at every contact) and with the production path, from the same settled bed.
+  // The runs part ways (the bed is chaotic) but charge alike: Q(0.4 s) within 5%.
+  RigConfig c;
+  c.bed_mass = 1e-3;
+  c.settle_time_max = 0.3;
+  c.charging.enabled = true;
+  c.charging.initial_charge = 2e-12;  // a charged bed from the start: the field matters at once
+  RigConfig reference = c;
+  reference.charging.reference_field = true;
+  DemSystem production_bed(c), reference_bed(reference);
+  build_settled_bed(production_bed, c);
+  build_settled_bed(reference_bed, reference);
+  ASSERT_EQ(production_bed.beads().z, reference_bed.beads().z);
+  production_bed.run(400000);
+  reference_bed.run(400000);
+  const double q_production = production_bed.bead_charge(), q_reference = reference_bed.bead_charge();
+  const double gained = q_reference - 95 * 2e-12;
+  ASSERT_GT(gained, 0.0);
+  EXPECT_NEAR(q_production - 95 * 2e-12, gained, 0.05 * gained);
 }
 
 TEST(FieldTest, DirectSumMatchesCoulombsLawForTwoCharges) {
@@ -146,6 +176,51 @@ TEST(FieldTest, DirectSumMatchesCoulombsLawForTwoCharges) {
   EXPECT_NEAR(ex[0], kCoulombConstant * -2e-10 * -0.01 / 1e-6, 1e-9 * std::abs(ex[0]));
   EXPECT_NEAR(ex[1], kCoulombConstant * 1e-10 * 0.01 / 1e-6, 1e-9 * std::abs(ex[1]));
   EXPECT_EQ(ey[0], 0.0);
+}
+
+// A settled bed (charging on, not yet vibrated) of `bed_mass` kg.
+DemSystem settled_charging_bed(double tunnelling_distance, double bed_mass) {
+  RigConfig c;
+  c.bed_mass = bed_mass;
+  c.settle_time_max = 0.3;
+  c.charging.enabled = true;
+  c.charging.tunnelling_distance = tunnelling_distance;
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  return s;
+}
+
+// Vibrates `s` for `duration` s; returns Σq (C) every `every` s.
+std::vector<double> charging_series(DemSystem s, int threads, double duration, double every) {
+  s.field().configure(false, RigConfig().charging.field_refresh_interval, threads);
+  std::vector<double> q;
+  const auto chunk = static_cast<std::uint64_t>(std::llround(every / s.time_step()));
+  for (double t = 0; t < duration - 1e-12; t += every) {
+    s.run(chunk);
+    q.push_back(s.bead_charge());
+  }
+  return q;
+}
+
+TEST(ChargingTest, DoublingTheTunnellingDistanceHalvesTheInitialChargingRate) {
+  // Δq ∝ 1/δc while the bed is far from saturation: Q after the first 0.4 s, δc against 2δc
+  const double q1 = charging_series(settled_charging_bed(2e-7, 1e-3), 1, 0.4, 0.4).back();
+  const double q2 = charging_series(settled_charging_bed(4e-7, 1e-3), 1, 0.4, 0.4).back();
+  ASSERT_GT(q1, 0.0);
+  EXPECT_NEAR(q2 / q1, 0.5, 0.05 * 0.5);
+}
+
+TEST(ChargingTest, SameSeedSameChargeHistoryOnOneThreadAndOnTwo) {
+  // one thread twice: identical; two threads: the field's halves are summed in the same order, so the
+  // run is identical too (stronger than "the same Q(t) within statistical error"). 8 g: the field
+  // splits over two threads from 256 beads on.
+  const DemSystem bed = settled_charging_bed(2e-7, 8e-3);
+  const auto one = charging_series(bed, 1, 0.06, 0.01);
+  const auto again = charging_series(bed, 1, 0.06, 0.01);
+  const auto two = charging_series(bed, 2, 0.06, 0.01);
+  ASSERT_GT(one.back(), 0.0);
+  EXPECT_EQ(one, again);
+  EXPECT_EQ(one, two);
 }
 
 }  // namespace

@@ -12,6 +12,15 @@ inline RigConfig quiet_rig() {
   return c;
 }
 
+// The default rig with a bed of `mass` kg that settles for at most `settle_time_max` s.
+inline RigConfig bed_rig(double mass, double settle_time_max = 0.3, bool charging = false) {
+  RigConfig c;
+  c.bed_mass = mass;
+  c.settle_time_max = settle_time_max;
+  c.charging.enabled = charging;
+  return c;
+}
+
 // Steps until `done()` or `max_time` s of sim time; returns whether done() became true.
 template <class Done>
 bool run_until(DemSystem& s, double max_time, Done done) {

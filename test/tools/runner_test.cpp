@@ -13,6 +13,8 @@
 #include <set>
 #include <string>
 
+#include <tribo_rig/BedCharge.h>
+#include <tribo_rig/CollisionStats.h>
 #include <tribo_rig/ParticleStates.h>
 #include <tribo_rig/ShakerState.h>
 
@@ -68,6 +70,44 @@ TEST(RunnerTest, BagHoldsTheRigTopicsAtTheirRates) {
   EXPECT_NE(last_displacement, 0.0);
   const std::string summary = slurp(dir + "/summary.yaml");
   EXPECT_NE(summary.find("beads: 95"), std::string::npos) << summary;
+}
+
+TEST(RunnerTest, ChargingRunRecordsBedChargeAndCollisionStats) {
+  // 0.3 s, bed/charge at 100 Hz (t = 0 included), collisions/stats at 10 Hz over a 0.2 s window (from
+  // the second snapshot on); the charge balance holds in every bed/charge message
+  const std::string dir = temp_dir("charging");
+  ASSERT_EQ(run("--duration 0.3 --set bed.settle_time_max=0.2 --quiet --charging " + std::string(TRIBO_SOURCE_DIR) +
+                    "/config/charging.yaml --set output.collision_window=0.2 --out " + dir),
+            0);
+  rosbag::Bag bag(dir + "/run.bag");
+  rosbag::View charge(bag, rosbag::TopicQuery("bed/charge"));
+  rosbag::View stats(bag, rosbag::TopicQuery("collisions/stats"));
+  EXPECT_EQ(charge.size(), 31u);
+  EXPECT_EQ(stats.size(), 3u);
+  double last_q = 0;
+  for (const rosbag::MessageInstance& m : charge) {
+    auto msg = m.instantiate<tribo_rig::BedCharge>();
+    ASSERT_TRUE(msg);
+    const double walls = msg->plate_charge + msg->side_wall_charge + msg->lid_charge;
+    EXPECT_NEAR(msg->bead_charge + walls, 0.0, 1e-12 * std::max(1e-15, std::abs(msg->bead_charge)));
+    EXPECT_EQ(msg->bead_count, 95u);
+    last_q = msg->bead_charge;
+  }
+  EXPECT_GT(last_q, 0.0) << "glass beads on PP charge positive";
+  std::vector<double> windows;
+  for (const rosbag::MessageInstance& m : stats) {
+    auto msg = m.instantiate<tribo_rig::CollisionStats>();
+    ASSERT_TRUE(msg);
+    windows.push_back(msg->window);
+    EXPECT_GT(msg->bead_plate.count, 0u);
+    EXPECT_NEAR(msg->bead_plate.rate, msg->bead_plate.count / msg->window, 1e-9 * msg->bead_plate.rate);
+    EXPECT_GT(msg->bead_plate.mean_impact_speed, 0.0);
+    EXPECT_GT(msg->bead_plate.charge_transferred, 0.0);
+  }
+  ASSERT_EQ(windows.size(), 3u);
+  EXPECT_NEAR(windows[0], 0.1, 1e-9);  // grows to the configured window, then stays
+  EXPECT_NEAR(windows[1], 0.2, 1e-9);
+  EXPECT_NEAR(windows[2], 0.2, 1e-9);
 }
 
 TEST(RunnerTest, SameSeedGivesAnIdenticalBag) {

@@ -1,0 +1,168 @@
+// DemSystem::save / restore: the checkpoint format. Plain text, one "name count" line per record and
+// its values with 17 significant digits (exact for doubles), so that a checkpoint is readable, diffable
+// and round-trips bit for bit.
+#include <cstdio>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
+#include "core/dem.h"
+
+namespace tribo {
+namespace {
+
+constexpr const char* kMagic = "tribo_rig_checkpoint 1";
+
+void put(std::ostream& out, const char* name, const double* v, std::size_t n) {
+  out << name << ' ' << n << '\n';
+  char buf[32];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.17g", v[i]);
+    out << buf << (i + 1 == n || i % 8 == 7 ? '\n' : ' ');
+  }
+}
+void put(std::ostream& out, const char* name, const std::vector<double>& v) { put(out, name, v.data(), v.size()); }
+
+std::vector<double> take(std::istream& in, const char* name, std::size_t expected = SIZE_MAX) {
+  std::string got;
+  std::size_t n = 0;
+  if (!(in >> got >> n) || got != name)
+    throw std::runtime_error(std::string("checkpoint: expected record '") + name + "', found '" + got + "'");
+  if (expected != SIZE_MAX && n != expected)
+    throw std::runtime_error(std::string("checkpoint: record '") + name + "' has " + std::to_string(n) +
+                             " values, expected " + std::to_string(expected));
+  std::vector<double> v(n);
+  for (double& x : v) {
+    std::string word;
+    if (!(in >> word)) throw std::runtime_error(std::string("checkpoint: record '") + name + "' is cut short");
+    x = std::stod(word);  // reads "inf", "nan" and hex floats too
+  }
+  return v;
+}
+
+}  // namespace
+
+void DemSystem::save(std::ostream& out) const {
+  out << kMagic << '\n';
+  const double header[3] = {time_, static_cast<double>(steps_), static_cast<double>(beads_.size())};
+  put(out, "time_steps_beads", header, 3);
+  const Beads& b = beads_;
+  put(out, "x", b.x); put(out, "y", b.y); put(out, "z", b.z);
+  put(out, "vx", b.vx); put(out, "vy", b.vy); put(out, "vz", b.vz);
+  put(out, "wx", b.wx); put(out, "wy", b.wy); put(out, "wz", b.wz);
+  put(out, "radius", b.radius); put(out, "charge", b.charge);
+  // the forces of the last step (velocity Verlet's next half-kick uses them)
+  put(out, "fx", b.fx); put(out, "fy", b.fy); put(out, "fz", b.fz);
+  put(out, "tx", b.tx); put(out, "ty", b.ty); put(out, "tz", b.tz);
+  put(out, "built_x", neighbours_.built_x()); put(out, "built_y", neighbours_.built_y());
+  put(out, "built_z", neighbours_.built_z());
+  put(out, "wall_charge", wall_charge_, kWallCount);
+  put(out, "wall_charge_error", wall_charge_error_, kWallCount);
+  std::vector<double> counters;
+  for (int t = 0; t < kContactTypes; ++t)
+    counters.insert(counters.end(), {static_cast<double>(collisions_.count[t]), collisions_.impact_speed_sum[t],
+                                     collisions_.transferred[t], collisions_.relaxed[t]});
+  put(out, "collisions", counters);
+  for (int w = 0; w < kWallCount; ++w) {
+    put(out, "wall_xi_x", wall_slots_.xi_x[w]); put(out, "wall_xi_y", wall_slots_.xi_y[w]);
+    put(out, "wall_xi_z", wall_slots_.xi_z[w]); put(out, "wall_area", wall_slots_.contact_area[w]);
+  }
+  // pair contact history: i, j, ξ, S, charge moved, for the pairs in contact
+  std::vector<double> pairs;
+  const PairSlots& s = neighbours_.slots;
+  for (std::size_t k = 0; k < neighbours_.pair_count(); ++k) {
+    if (s.contact_area[k] == 0 && s.xi_x[k] == 0 && s.xi_y[k] == 0 && s.xi_z[k] == 0) continue;
+    pairs.insert(pairs.end(), {static_cast<double>(neighbours_.owner[k]), static_cast<double>(neighbours_.neighbour[k]),
+                               s.xi_x[k], s.xi_y[k], s.xi_z[k], s.contact_area[k], s.charge_moved[k]});
+  }
+  put(out, "pair_contacts", pairs);
+  std::vector<double> drives;
+  for (const ShakerDrive& d : shaker_.drives())
+    drives.insert(drives.end(), {d.t0, d.enabled ? 1.0 : 0.0, d.frequency, d.amplitude, d.phase, d.ramp_duration});
+  put(out, "drives", drives);
+  out << "end\n";
+  if (!out) throw std::runtime_error("checkpoint: write failed");
+}
+
+void DemSystem::restore(std::istream& in) {
+  std::string line;
+  std::getline(in, line);
+  if (line != kMagic) throw std::runtime_error("checkpoint: not a tribo_rig checkpoint (first line '" + line + "')");
+  const std::vector<double> header = take(in, "time_steps_beads", 3);
+  const std::size_t n = static_cast<std::size_t>(header[2]);
+  std::vector<double> x = take(in, "x", n), y = take(in, "y", n), z = take(in, "z", n);
+  std::vector<double> vx = take(in, "vx", n), vy = take(in, "vy", n), vz = take(in, "vz", n);
+  std::vector<double> wx = take(in, "wx", n), wy = take(in, "wy", n), wz = take(in, "wz", n);
+  std::vector<double> radius = take(in, "radius", n), charge = take(in, "charge", n);
+  std::vector<double> fx = take(in, "fx", n), fy = take(in, "fy", n), fz = take(in, "fz", n);
+  std::vector<double> tx = take(in, "tx", n), ty = take(in, "ty", n), tz = take(in, "tz", n);
+  std::vector<double> bx = take(in, "built_x", n), by = take(in, "built_y", n), bz = take(in, "built_z", n);
+  const std::vector<double> walls = take(in, "wall_charge", kWallCount);
+  const std::vector<double> wall_errors = take(in, "wall_charge_error", kWallCount);
+  const std::vector<double> counters = take(in, "collisions", 4 * kContactTypes);
+  WallSlots wall_slots;
+  wall_slots.resize(n);
+  for (int w = 0; w < kWallCount; ++w) {
+    wall_slots.xi_x[w] = take(in, "wall_xi_x", n); wall_slots.xi_y[w] = take(in, "wall_xi_y", n);
+    wall_slots.xi_z[w] = take(in, "wall_xi_z", n); wall_slots.contact_area[w] = take(in, "wall_area", n);
+  }
+  const std::vector<double> pairs = take(in, "pair_contacts");
+  const std::vector<double> drives = take(in, "drives");
+  std::string end;
+  if (!(in >> end) || end != "end") throw std::runtime_error("checkpoint: missing 'end' (file cut short?)");
+  if (pairs.size() % 7 || drives.size() % 6) throw std::runtime_error("checkpoint: malformed contact or drive records");
+
+  beads_ = Beads();
+  max_radius_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    beads_.add(x[i], y[i], z[i], radius[i], bead_density_);
+    max_radius_ = std::max(max_radius_, radius[i]);
+    beads_.vx[i] = vx[i]; beads_.vy[i] = vy[i]; beads_.vz[i] = vz[i];
+    beads_.wx[i] = wx[i]; beads_.wy[i] = wy[i]; beads_.wz[i] = wz[i];
+    beads_.charge[i] = charge[i];
+  }
+  beads_.fx = fx; beads_.fy = fy; beads_.fz = fz;
+  beads_.tx = tx; beads_.ty = ty; beads_.tz = tz;
+  // the neighbour list as it was built (from the positions of its last build), then the history
+  Beads built = beads_;
+  built.x = bx; built.y = by; built.z = bz;
+  neighbours_ = NeighbourList();
+  neighbours_.configure(max_radius_, skin_, box_.radius);
+  neighbours_.rebuild(built);
+  lists_current_ = true;
+  wall_slots_ = wall_slots;
+  for (std::size_t p = 0; p < pairs.size(); p += 7) {
+    const int i = static_cast<int>(pairs[p]), j = static_cast<int>(pairs[p + 1]);
+    bool found = false;
+    for (std::size_t k = 0; k < neighbours_.pair_count() && !found; ++k) {
+      if (neighbours_.owner[k] != i || neighbours_.neighbour[k] != j) continue;
+      PairSlots& s = neighbours_.slots;
+      s.xi_x[k] = pairs[p + 2]; s.xi_y[k] = pairs[p + 3]; s.xi_z[k] = pairs[p + 4];
+      s.contact_area[k] = pairs[p + 5]; s.charge_moved[k] = pairs[p + 6];
+      found = true;
+    }
+    if (!found) throw std::runtime_error("checkpoint: contact " + std::to_string(i) + "-" + std::to_string(j) +
+                                         " is not a neighbour pair of the saved positions");
+  }
+  for (int w = 0; w < kWallCount; ++w) {
+    wall_charge_[w] = walls[w];
+    wall_charge_error_[w] = wall_errors[w];
+  }
+  for (int t = 0; t < kContactTypes; ++t) {
+    collisions_.count[t] = static_cast<std::uint64_t>(counters[4 * t]);
+    collisions_.impact_speed_sum[t] = counters[4 * t + 1];
+    collisions_.transferred[t] = counters[4 * t + 2];
+    collisions_.relaxed[t] = counters[4 * t + 3];
+  }
+  shaker_ = ShakerMotion();
+  for (std::size_t d = 0; d < drives.size(); d += 6)
+    shaker_.apply({drives[d], drives[d + 1] != 0, drives[d + 2], drives[d + 3], drives[d + 4], drives[d + 5]});
+  steps_ = static_cast<std::uint64_t>(header[1]);
+  field_.reset();
+  set_time(header[0]);
+  forces_current_ = true;  // the saved forces are those of the saved state
+}
+
+}  // namespace tribo

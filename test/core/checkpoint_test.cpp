@@ -1,0 +1,73 @@
+// The simulator's checkpoint (RIG.md ~save_checkpoint): the full state, to a file and back.
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <stdexcept>
+
+#include "core/bed.h"
+#include "core/dem.h"
+#include "rig_fixture.h"
+
+namespace tribo {
+namespace {
+
+TEST(CheckpointTest, RestoredRunContinuesBitForBit) {
+  // mechanics only: a vibrated 8 g bed saved mid-run and restored into a new system continues exactly
+  // as the uninterrupted run (contacts, neighbour list, drives and all)
+  const RigConfig c = testing::bed_rig(8e-3);
+  DemSystem original(c);
+  build_settled_bed(original, c);
+  original.run(20000);
+  original.shaker().apply(original.shaker().continued(original.time() + 0.002, true, 25, 1.2e-3, 0.01));
+  original.run(1000);
+  std::stringstream checkpoint;
+  original.save(checkpoint);
+  original.run(30000);
+
+  DemSystem restored(c);
+  restored.restore(checkpoint);
+  restored.run(30000);
+  EXPECT_EQ(restored.time(), original.time());
+  EXPECT_EQ(restored.beads().x, original.beads().x);
+  EXPECT_EQ(restored.beads().z, original.beads().z);
+  EXPECT_EQ(restored.beads().vz, original.beads().vz);
+  EXPECT_EQ(restored.beads().wx, original.beads().wx);
+  EXPECT_EQ(restored.plate().frequency, 25);
+  EXPECT_EQ(restored.collisions().count[kBeadBead], original.collisions().count[kBeadBead]);
+}
+
+TEST(CheckpointTest, ChargesAndWallAccountsSurviveTheRoundTrip) {
+  const RigConfig c = testing::bed_rig(1e-3, 0.3, true);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(50000);
+  std::stringstream checkpoint;
+  s.save(checkpoint);
+  DemSystem back(c);
+  back.restore(checkpoint);
+  EXPECT_EQ(back.beads().charge, s.beads().charge);
+  for (int w = 0; w < kWallCount; ++w) EXPECT_EQ(back.wall_charge()[w], s.wall_charge()[w]);
+  EXPECT_GT(back.bead_charge(), 0.0);
+}
+
+TEST(CheckpointTest, TruncatedOrForeignFileIsRefusedWithItsReason) {
+  const RigConfig c = testing::bed_rig(1e-3, 0.1);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  std::stringstream full;
+  s.save(full);
+  const std::string text = full.str();
+  std::stringstream cut(text.substr(0, text.size() / 2));
+  DemSystem a(c);
+  try {
+    a.restore(cut);
+    FAIL() << "a checkpoint cut in half was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint:"), std::string::npos) << e.what();
+  }
+  std::stringstream foreign("bed: 1\n");
+  EXPECT_THROW(a.restore(foreign), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace tribo
