@@ -17,17 +17,19 @@ endif()
 add_compile_options(-fno-math-errno -Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag std_msgs geometry_msgs sensor_msgs visualization_msgs message_generation)
+  roscpp rosbag std_msgs geometry_msgs sensor_msgs visualization_msgs rosgraph_msgs std_srvs tf2_ros
+  diagnostic_updater diagnostic_msgs message_generation)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 add_message_files(FILES
   ParticleStates.msg ShakerDrive.msg ShakerState.msg BedCharge.msg ElectrometerReading.msg
   ContactTypeStats.msg CollisionStats.msg)
+add_service_files(FILES SetDrive.srv Measure.srv SaveCheckpoint.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs geometry_msgs sensor_msgs
-               visualization_msgs)
+               visualization_msgs rosgraph_msgs std_srvs tf2_ros diagnostic_updater diagnostic_msgs)
 
 # --- the physics core: no ROS -------------------------------------------------------------------
 add_library(tribo_core
@@ -54,6 +56,14 @@ add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(tribo_run src/tools/tribo_run.cpp)
 target_link_libraries(tribo_run tribo_ros_io)
 
+# --- the nodes (RIG.md): thin shells over the core and the shared outputs --------------------------
+add_library(tribo_node_config src/nodes/node_config.cpp)
+target_link_libraries(tribo_node_config tribo_ros_io)
+foreach(node simulator shaker electrometer)
+  add_executable(${node} src/nodes/${node}_node.cpp)
+  target_link_libraries(${node} tribo_node_config)
+endforeach()
+
 add_executable(tribo_bench src/tools/tribo_bench.cpp)
 target_link_libraries(tribo_bench tribo_core)
 target_compile_definitions(tribo_bench PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -79,4 +89,22 @@ if(TRIBO_TESTS)
                              TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_tools tribo_run)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+  # the nodes: rostest (its own master) through the devel space's environment; one at a time, since
+  # each starts a master and a rig. rviz's under Xvfb with Mesa's software GL.
+  set(TRIBO_ENV ${CATKIN_DEVEL_PREFIX}/env.sh)
+  set(TRIBO_TEST_ENV "PATH=/usr/bin:/bin:$ENV{PATH}" "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home"
+      "TRIBO_SCREENSHOT=${CMAKE_BINARY_DIR}/rviz_screenshot.png")
+  foreach(t rig_nodes params replay same_results)
+    add_test(NAME rostest_${t} COMMAND ${TRIBO_ENV} rostest tribo_rig ${t}.test)
+    set_tests_properties(rostest_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "${TRIBO_TEST_ENV}")
+  endforeach()
+  add_test(NAME rostest_rviz_screenshot
+           COMMAND xvfb-run -a -s "-screen 0 1280x800x24" ${TRIBO_ENV} rostest tribo_rig rviz.test)
+  set_tests_properties(rostest_rviz_screenshot PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
+                       ENVIRONMENT "${TRIBO_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1")
+  # every launch file passes roslaunch's check (catkin registers each with ctest too)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch/rig.launch)
+  roslaunch_add_file_check(launch/replay.launch bag:=replay.bag)
 endif()

@@ -10,6 +10,10 @@ TRIBO_PACKAGES=(
   ros-core-dev libroscpp-dev librosbag-dev python3-rosbag libroslz4-dev
   ros-message-generation ros-message-runtime
   libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
+  libros-rosgraph-msgs-dev libstd-srvs-dev libtf2-ros-dev libdiagnostic-updater-dev libdiagnostic-msgs-dev
+  python3-roslaunch python3-rostest librostest-dev python3-rosparam python3-rostopic rosbash
+  python3-tf2-msgs python3-diagnostic-msgs python3-pil libpng-dev zlib1g-dev libfreetype-dev fonts-dejavu-core
+  rviz xvfb libosmesa6-dev libx11-dev linux-perf
   libeigen3-dev libyaml-cpp-dev libgtest-dev lammps
 )
 

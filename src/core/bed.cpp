@@ -54,7 +54,9 @@ void place_beads(DemSystem& system, const RigConfig& config) {
     if (!free) {
       if (++attempts > 2000) {  // crowded: make the column taller rather than loop for ever
         if (config.lid_enabled)
-          throw std::runtime_error("the bed does not fit below the lid (box.lid.height)");
+          throw std::runtime_error("bed.mass = " + std::to_string(config.bed_mass) + " kg (" + std::to_string(n) +
+                                   " beads) does not fit below the lid at box.lid.height = " +
+                                   std::to_string(config.lid_height) + " m; allowed: a higher lid or a lighter bed");
         column *= 1.2;
         attempts = 0;
       }

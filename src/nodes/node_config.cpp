@@ -62,7 +62,7 @@ void fatal(const std::string& node, const std::string& message) {
 }
 
 RigConfig load_node_config(const ros::NodeHandle& nh, const std::string& node,
-                           const std::vector<Override>& overrides) {
+                           const std::vector<Override>& overrides, bool warn) {
   XmlRpc::XmlRpcValue rig, charging;
   if (!nh.getParam("rig", rig))
     fatal(node, "parameter " + nh.resolveName("rig") +
@@ -78,7 +78,7 @@ RigConfig load_node_config(const ros::NodeHandle& nh, const std::string& node,
                                     has_charging ? to_yaml(charging) : YAML::Node(YAML::NodeType::Undefined),
                                     charging_name, overrides);
     const std::string warnings = validate(c);
-    if (!warnings.empty()) ROS_WARN("%s: %s", node.c_str(), warnings.c_str());
+    if (warn && !warnings.empty()) ROS_WARN("%s: %s", node.c_str(), warnings.c_str());
     return c;
   } catch (const ConfigError& e) {
     fatal(node, std::string("configuration refused: ") + e.what());

@@ -15,8 +15,9 @@ namespace tribo {
 
 // The rig configuration from `rig` and `charging`, with `overrides` (e.g. the launch arguments) on
 // top, validated. On any error: ROS_FATAL with the message, then exit(1).
+// `warn`: log the configuration's warnings (the simulator does; the instruments need not repeat them).
 RigConfig load_node_config(const ros::NodeHandle& nh, const std::string& node,
-                           const std::vector<Override>& overrides = {});
+                           const std::vector<Override>& overrides = {}, bool warn = false);
 
 // A private parameter that, when set, overrides `key` of rig.yaml (e.g. ~bed_mass → bed.mass).
 void add_override(const ros::NodeHandle& pnh, const std::string& param, const std::string& key,

@@ -1,0 +1,42 @@
+<launch>
+  <!-- The virtual rig (RIG.md): simulator + shaker + electrometer in sim time; optionally rosbag record of
+       the rig topics and rviz. The simulator is required: the launch ends when its run of `duration` does. -->
+  <arg name="bed_mass" default="0.001" doc="kg, bed mass (1 g = 95 beads of 2 mm glass), at most 1 kg"/>
+  <arg name="duration" default="20" doc="s of sim time vibrated after settling"/>
+  <arg name="seed" default="1" doc="seed of the bed's placement"/>
+  <arg name="pace" default="0" doc="real-time factor cap; 0 = as fast as possible"/>
+  <arg name="record" default="false" doc="rosbag record the rig topics to `bag`"/>
+  <arg name="bag" default="$(optenv PWD /tmp)/rig.bag" doc="bag file written when record is true"/>
+  <arg name="rviz" default="false" doc="open rviz with config/tribo_rig.rviz"/>
+  <arg name="required" default="true" doc="end the launch when the simulator's run ends (tests: false)"/>
+  <arg name="rig_file" default="$(find tribo_rig)/config/rig.yaml"/>
+  <arg name="charging_file" default="$(find tribo_rig)/config/charging.yaml"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <rosparam command="load" file="$(arg rig_file)" ns="rig"/>
+  <rosparam command="load" file="$(arg charging_file)" ns="charging"/>
+  <param name="rig_file" value="$(arg rig_file)"/>
+  <param name="charging_file" value="$(arg charging_file)"/>
+
+  <node name="simulator" pkg="tribo_rig" type="simulator" required="$(arg required)" output="screen">
+    <param name="bed_mass" value="$(arg bed_mass)"/>
+    <param name="duration" value="$(arg duration)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="pace" value="$(arg pace)"/>
+    <!-- start only when the shaker, the electrometer and (when recording) rosbag are listening; a topic
+         named twice needs two subscribers -->
+    <param name="wait_for_shaker" value="true"/>
+    <param name="wait_for_subscribers" value="bed/charge" unless="$(arg record)"/>
+    <param name="wait_for_subscribers" value="bed/charge bed/charge particles/states collisions/stats /clock"
+           if="$(arg record)"/>
+  </node>
+  <node name="shaker" pkg="tribo_rig" type="shaker" output="screen"/>
+  <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen">
+    <param name="bed_mass" value="$(arg bed_mass)"/>
+  </node>
+
+  <node if="$(arg record)" name="recorder" pkg="rosbag" type="record" output="screen"
+        args="-O $(arg bag) /clock /tf particles/states particles/cloud bed/charge collisions/stats rig/markers
+              shaker/drive shaker/state electrometer/reading /diagnostics"/>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find tribo_rig)/config/tribo_rig.rviz"/>
+</launch>
