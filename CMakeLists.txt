@@ -25,7 +25,7 @@ find_package(Threads REQUIRED)
 add_message_files(FILES
   ParticleStates.msg ShakerDrive.msg ShakerState.msg BedCharge.msg ElectrometerReading.msg
   ContactTypeStats.msg CollisionStats.msg)
-add_service_files(FILES SetDrive.srv Measure.srv SaveCheckpoint.srv)
+add_service_files(FILES SetDrive.srv Measure.srv SaveCheckpoint.srv RenderSnapshot.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs geometry_msgs sensor_msgs
@@ -64,6 +64,19 @@ foreach(node simulator shaker electrometer)
   target_link_libraries(${node} tribo_node_config)
 endforeach()
 
+# --- snapshots (OSMesa, no ROS) -------------------------------------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RENDER_DEPS REQUIRED IMPORTED_TARGET osmesa freetype2 libpng)
+add_library(tribo_render src/render/snapshot.cpp)
+target_include_directories(tribo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tribo_render PUBLIC PkgConfig::RENDER_DEPS)
+
+add_executable(snapshot src/nodes/snapshot_node.cpp)
+target_link_libraries(snapshot tribo_node_config tribo_render)
+
+add_executable(tribo_snapshot src/tools/tribo_snapshot.cpp)
+target_link_libraries(tribo_snapshot tribo_render tribo_ros_io)
+
 add_executable(tribo_bench src/tools/tribo_bench.cpp)
 target_link_libraries(tribo_bench tribo_core)
 target_compile_definitions(tribo_bench PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -86,16 +99,21 @@ if(TRIBO_TESTS)
   add_executable(test_tools ${TOOL_TESTS})
   target_link_libraries(test_tools tribo_ros_io GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>"
+                             TRIBO_SNAPSHOT_BIN="$<TARGET_FILE:tribo_snapshot>"
                              TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(test_tools tribo_run)
+  add_dependencies(test_tools tribo_run tribo_snapshot)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+  add_executable(test_render test/render/snapshot_test.cpp)
+  target_link_libraries(test_render tribo_render GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
   # the nodes: rostest (its own master) through the devel space's environment; one at a time, since
   # each starts a master and a rig. rviz's under Xvfb with Mesa's software GL.
   set(TRIBO_ENV ${CATKIN_DEVEL_PREFIX}/env.sh)
   set(TRIBO_TEST_ENV "PATH=/usr/bin:/bin:$ENV{PATH}" "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home"
       "TRIBO_SCREENSHOT=${CMAKE_BINARY_DIR}/rviz_screenshot.png")
-  foreach(t rig_nodes params replay same_results)
+  foreach(t rig_nodes params replay same_results snapshot)
     add_test(NAME rostest_${t} COMMAND ${TRIBO_ENV} rostest tribo_rig ${t}.test)
     set_tests_properties(rostest_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "${TRIBO_TEST_ENV}")
   endforeach()

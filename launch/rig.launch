@@ -8,6 +8,9 @@
   <arg name="record" default="false" doc="rosbag record the rig topics to `bag`"/>
   <arg name="bag" default="$(optenv PWD /tmp)/rig.bag" doc="bag file written when record is true"/>
   <arg name="rviz" default="false" doc="open rviz with config/tribo_rig.rviz"/>
+  <arg name="snapshots" default="false" doc="run the snapshot node (service snapshot/render)"/>
+  <arg name="snapshot_every" default="0" doc="s of sim time between PNG snapshots; 0 = on request only"/>
+  <arg name="snapshot_dir" default="$(optenv PWD /tmp)/snapshots" doc="where the snapshot node writes"/>
   <arg name="required" default="true" doc="end the launch when the simulator's run ends (tests: false)"/>
   <arg name="rig_file" default="$(find tribo_rig)/config/rig.yaml"/>
   <arg name="charging_file" default="$(find tribo_rig)/config/charging.yaml"/>
@@ -26,13 +29,17 @@
     <!-- start only when the shaker, the electrometer and (when recording) rosbag are listening; a topic
          named twice needs two subscribers -->
     <param name="wait_for_shaker" value="true"/>
-    <param name="wait_for_subscribers" value="bed/charge" unless="$(arg record)"/>
-    <param name="wait_for_subscribers" value="bed/charge bed/charge particles/states collisions/stats /clock"
-           if="$(arg record)"/>
+    <param name="wait_for_subscribers"
+           value="$(eval 'bed/charge' + (' bed/charge particles/states collisions/stats /clock' if arg('record') else '') + (' particles/states' if arg('snapshots') else ''))"/>
   </node>
   <node name="shaker" pkg="tribo_rig" type="shaker" output="screen"/>
   <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen">
     <param name="bed_mass" value="$(arg bed_mass)"/>
+  </node>
+
+  <node if="$(arg snapshots)" name="snapshot" pkg="tribo_rig" type="snapshot" output="screen">
+    <param name="every" value="$(arg snapshot_every)"/>
+    <param name="directory" value="$(arg snapshot_dir)"/>
   </node>
 
   <node if="$(arg record)" name="recorder" pkg="rosbag" type="record" output="screen"

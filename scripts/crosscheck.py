@@ -55,12 +55,12 @@ def lammps_heights(beads, warm_steps, sample_steps, every, work, seed):
     return means, p95s
 
 
-def our_heights(bed_mass, warm_s, sample_s, work, seed):
+def our_heights(bed_mass, warm_s, sample_s, work, seed, extra=()):
     path = os.path.join(work, "ours.txt")
     # the same start as LAMMPS's wiggle: phase -pi/2, plate (and the settled bed on it) at rest at -A
     subprocess.run([os.path.join(bench.BIN, "tribo_bench"), "--bed-mass", str(bed_mass), "--warm", str(warm_s),
                     "--timed", str(sample_s), "--heights", path, "--jitter", str(JITTER), "--set", f"bed.seed={seed}",
-                    "--set", "shaker.phase=-1.5707963267948966"],
+                    "--set", "shaker.phase=-1.5707963267948966", *extra],
                    check=True, capture_output=True)
     means, p95s = [], []
     for line in open(path):
@@ -82,6 +82,8 @@ def main():
     ap.add_argument("--quick", action="store_true", help="2 seeds and 0.5 s sampled instead of 4 and 2 s")
     ap.add_argument("--beads", default="95,764")
     ap.add_argument("--seeds", type=int, help="independent beds per code (default 4, --quick 2)")
+    ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a rig.yaml override for our runs only (to probe a difference; repeatable)")
     args = ap.parse_args()
     warm, sample = 0.5, (0.5 if args.quick else 2.0)
     seeds = args.seeds or (2 if args.quick else 4)
@@ -99,7 +101,8 @@ def main():
                 bench.log(f"{beads} beads, seed {seed}: LAMMPS")
                 lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed)
                 bench.log(f"{beads} beads, seed {seed}: tribo_rig")
-                om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed)
+                om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed,
+                                     [a for kv in args.ours_set for a in ("--set", kv)])
             for key, series in (("lm", lm), ("lp", lp), ("om", om), ("op", op)):
                 runs[key].append(statistics.fmean(series))
         for label, a, b in (("mean height", runs["lm"], runs["om"]), ("95th percentile", runs["lp"], runs["op"])):

@@ -26,9 +26,9 @@ std::string temp_dir(const std::string& name) {
   return d;
 }
 
-// Runs tribo_run with `args`; returns the exit status and fills `output` (stdout + stderr).
-int run(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(TRIBO_RUN_BIN) + " " + args + " 2>&1";
+// Runs `binary` with `args`; returns the exit status and fills `output` (stdout + stderr).
+int run_binary(const std::string& binary, const std::string& args, std::string* output = nullptr) {
+  const std::string cmd = binary + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string text;
   char buf[4096];
@@ -37,6 +37,8 @@ int run(const std::string& args, std::string* output = nullptr) {
   if (output) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
+
+int run(const std::string& args, std::string* output = nullptr) { return run_binary(TRIBO_RUN_BIN, args, output); }
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -152,6 +154,39 @@ TEST(RunnerTest, InterruptedRunLeavesAReadableBag) {
   rosbag::View all(bag);
   EXPECT_GT(all.size(), 10u);
   EXPECT_NE(slurp(dir + "/summary.yaml").find("interrupted: true"), std::string::npos);
+}
+
+
+// tribo_snapshot (issue 5): a PNG from a bag at a time, a series, and clear errors.
+TEST(SnapshotToolTest, RendersABagAtATimeAndASeries) {
+  const std::string dir = temp_dir("snapshot");
+  ASSERT_EQ(run(std::string(kShort) + " --duration 0.1 --out " + dir), 0);
+  std::string out;
+  ASSERT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/run.bag --time 0.04 --width 320 --height 200 --out " +
+                                               dir + "/one.png", &out), 0) << out;
+  EXPECT_EQ(slurp(dir + "/one.png").substr(1, 3), "PNG");
+  EXPECT_NE(out.find("t = 0.040 s"), std::string::npos) << out;
+  ASSERT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/run.bag --every 0.05 --width 160 --height 120 --out " +
+                                               dir + "/series", &out), 0) << out;
+  for (const char* name : {"snapshot_0000.png", "snapshot_0001.png", "snapshot_0002.png"})
+    EXPECT_EQ(slurp(dir + "/series/" + name).substr(1, 3), "PNG") << name;
+  EXPECT_TRUE(slurp(dir + "/series/snapshot_0003.png").empty()) << "0, 0.05, 0.1 s: three frames";
+}
+
+TEST(SnapshotToolTest, BagWithoutStatesOrTimeOutsideTheBagIsRefused) {
+  const std::string dir = temp_dir("snapshot_errors");
+  ASSERT_EQ(run(std::string(kShort) + " --set output.particle_states_rate=0 --out " + dir + "/instruments"), 0);
+  std::string out;
+  EXPECT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/instruments/run.bag --out " + dir + "/x.png", &out), 1);
+  EXPECT_NE(out.find("has no particles/states"), std::string::npos) << out;
+  ASSERT_EQ(run(std::string(kShort) + " --out " + dir + "/sim"), 0);
+  EXPECT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/sim/run.bag --time 3 --out " + dir + "/x.png", &out), 1);
+  EXPECT_NE(out.find("--time 3 s is outside the bag's particles/states, 0 to 0.04 s"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/none.bag", &out), 1);
+  EXPECT_NE(out.find("cannot read the bag"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/sim/run.bag --camera fisheye", &out), 2);
+  EXPECT_NE(out.find("allowed: side, oblique, top"), std::string::npos) << out;
+  EXPECT_TRUE(slurp(dir + "/x.png").empty());
 }
 
 }  // namespace
