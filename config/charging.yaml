@@ -9,6 +9,7 @@ work_function_box: 4.90       # eV, polypropylene
 # the field of the bead charges
 reference_field: false        # true: the direct all-pairs sum every step (the reference path, slow)
 field_refresh_interval: 30    # steps between direct sums in the production path (1..10000)
+field_charge_tolerance: 3.0e-4  # refresh early when the charges moved by more than this fraction of the bed's (0..1)
 field_threads: 2              # threads of the production path's direct sums (1 or 2)
 # optional fields (MODEL.md §4), off by default; both act on the beads and at the contacts
 plate_field: false            # the plate's accumulated charge as a uniform disc at the plate

@@ -71,11 +71,27 @@ def run_lammps(beads, warm_steps, timed_steps, workdir):
     return 1e9 * float(seconds) / (int(steps) * int(atoms))
 
 
+def bench_snapshot(beads, work, reps):
+    """Frames per second of tribo_snapshot at 1280x720 on one core (LP_NUM_THREADS=1: Mesa's llvmpipe
+    rasterises on one thread), drawing a vibrated bed of `beads` read from a bag."""
+    out = os.path.join(work, f"snapshot_{beads}")
+    subprocess.run([os.path.join(BIN, "tribo_run"), "--bed-mass", str(beads * BEAD_MASS), "--duration", "0.1",
+                    "--quiet", "--set", "bed.settle_time_max=0.3", "--out", out], check=True, capture_output=True)
+    fps = []
+    for rep in range(reps):
+        text = subprocess.run([os.path.join(BIN, "tribo_snapshot"), "--bag", os.path.join(out, "run.bag"), "--out",
+                               os.path.join(out, "frame.png"), "--bench", "20"], check=True, capture_output=True,
+                              text=True, env=dict(os.environ, LP_NUM_THREADS="1")).stdout
+        fps.append(json.loads(text.strip().splitlines()[-1])["frames_per_second"])
+    return {"name": f"snapshot_{beads}", "beads": beads, "width": 1280, "height": 720,
+            "frames_per_second": round(statistics.median(fps), 3), "repetitions": reps, "threads": 1}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bench.json"))
-    ap.add_argument("--cases", default="mechanics_95,mechanics_764,full_95,full_764,full_10000")
+    ap.add_argument("--cases", default="mechanics_95,mechanics_764,full_95,full_764,full_10000,snapshot_764")
     args = ap.parse_args()
     if shutil.which("lmp") is None:
         sys.exit("bench: LAMMPS (lmp, Debian package lammps) is not installed")
@@ -85,8 +101,12 @@ def main():
         for name in args.cases.split(","):
             kind, beads = name.rsplit("_", 1)
             beads = int(beads)
+            if kind == "snapshot":
+                results.append(bench_snapshot(beads, work, 3 if args.quick else 5))
+                log(json.dumps(results[-1]))
+                continue
             if kind not in ("mechanics", "full"):
-                sys.exit(f"bench: unknown case {name}; cases are mechanics_N or full_N")
+                sys.exit(f"bench: unknown case {name}; cases are mechanics_N, full_N or snapshot_N")
             bed_mass = beads * BEAD_MASS
             big = beads > 2000
             reps = 1 if (big and args.quick) else (3 if (args.quick or big) else 5)
@@ -123,11 +143,11 @@ def main():
                 "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
             }
             if kind == "full":
-                # the reference path (direct sum every step and at every contact), a short stretch
+                # the reference path (direct sum every step and at every contact), a short stretch after
+                # the same (production) warm-up
                 short = 20 if big else 2000
                 log(f"{name}: reference path, {short} steps")
-                ref = run_ours(bed_mass, warm_steps * dt if not big else 0.0, short * dt,
-                               ours_args + ["--set", "charging.reference_field=true"])
+                ref = run_ours(bed_mass, warm_steps * dt, short * dt, ours_args + ["--timed-path", "reference"])
                 case["reference_ns_per_particle_step"] = round(ref["ns_per_particle_step"], 3)
                 case["field_rms_error"] = max(errors)
                 case["field_threads"] = 2

@@ -249,6 +249,7 @@ void read_charging(const YAML::Node& root, const std::string& file, RigConfig& c
   double interval = c.charging.field_refresh_interval;
   top.number("field_refresh_interval", interval, closed(1, 10000, "steps"));
   c.charging.field_refresh_interval = static_cast<int>(interval);
+  top.number("field_charge_tolerance", c.charging.field_charge_tolerance, closed(0, 1, ""));
   top.flag("plate_field", c.charging.plate_field);
   top.vector3("external_field", c.charging.external_field, closed(-1e8, 1e8, "V/m"));
   double threads = c.charging.field_threads;

@@ -34,6 +34,7 @@ struct ChargingConfig {  // MODEL.md §5
   bool reference_field = false;       // true: direct sum every step (the reference path)
   int field_refresh_interval = 30;    // steps between direct sums in the production path
   int field_threads = 2;              // threads of the production field (1 or 2)
+  double field_charge_tolerance = 3e-4;  // refresh early when Σ|Δq| since the last refresh > this × Σ|q|
   // Optional fields (MODEL.md §4), off by default; both act on beads and at contacts.
   bool plate_field = false;                      // field of the plate's charge as a uniform disc
   std::array<double, 3> external_field{0, 0, 0};  // V/m, uniform

@@ -24,7 +24,8 @@ DemSystem::DemSystem(const RigConfig& c)
   law_.relaxation_fraction = c.charging.relaxation_fraction;
   law_.time_step = c.time_step;
   wall_potential_ = c.box_material.work_function - c.bead_material.work_function;
-  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, c.charging.field_threads);
+  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, c.charging.field_threads,
+                   c.charging.field_charge_tolerance);
   applied_.configure(c.charging.plate_field, c.charging.external_field, c.box_radius);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;
@@ -356,6 +357,11 @@ void DemSystem::exchange_wall_charge(int i, int wall, double nx, double ny, doub
   const double total = wall_charge_[wall] + add;
   wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
   wall_charge_[wall] = total;
+}
+
+void DemSystem::set_reference_field(bool on) {
+  reference_field_ = on;
+  field_.set_reference(on);
 }
 
 void DemSystem::reset_charges(double initial_charge) {

@@ -82,6 +82,9 @@ class DemSystem {
   bool charging_enabled() const { return charging_; }
   const double* wall_charge() const { return wall_charge_; }  // C, plate, side wall, lid accounts
   void set_charging(bool on) { charging_ = on; forces_current_ = false; }
+  // Switches the field between the reference path (direct sum every step and at every contact) and
+  // the production path, between steps (the bench times the reference on a warmed-up bed).
+  void set_reference_field(bool on);
   // Every bead to q0, the wall accounts and collision counters to zero (the state at t = 0, §8).
   void reset_charges(double initial_charge);
   double bead_charge() const;                                 // C, Σ q_i

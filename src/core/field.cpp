@@ -59,6 +59,47 @@ void direct_field(const Beads& b, double* __restrict ex, double* __restrict ey, 
   }
 }
 
+void direct_field_single(const float* __restrict x, const float* __restrict y, const float* __restrict z,
+                         const float* __restrict q, std::size_t n, double* __restrict ex, double* __restrict ey,
+                         double* __restrict ez, std::size_t first, std::size_t last) {
+  constexpr std::size_t kLanes = 16;
+  const std::size_t blocked = n - n % kLanes;
+  for (std::size_t i = first; i < last; ++i) {
+    const float xi = x[i], yi = y[i], zi = z[i];
+    float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
+    for (std::size_t j0 = 0; j0 < blocked; j0 += kLanes) {
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t j = j0 + l;
+        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        const float r2 = dx * dx + dy * dy + dz * dz;
+        const float safe = r2 > 0 ? r2 : 1.0f;
+        const float w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0f;
+        sx[l] += w * dx;
+        sy[l] += w * dy;
+        sz[l] += w * dz;
+      }
+    }
+    for (std::size_t j = blocked; j < n; ++j) {
+      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const float safe = r2 > 0 ? r2 : 1.0f;
+      const float w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0f;
+      sx[j - blocked] += w * dx;
+      sy[j - blocked] += w * dy;
+      sz[j - blocked] += w * dz;
+    }
+    double tx = 0, ty = 0, tz = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      tx += sx[l];
+      ty += sy[l];
+      tz += sz[l];
+    }
+    ex[i] = kCoulombConstant * tx;
+    ey[i] = kCoulombConstant * ty;
+    ez[i] = kCoulombConstant * tz;
+  }
+}
+
 void direct_field(const Beads& b, double* ex, double* ey, double* ez) { direct_field(b, ex, ey, ez, 0, b.size()); }
 
 void field_at_point(const Beads& b, double px, double py, double pz, long skip_a, long skip_b, double& ex,
@@ -138,9 +179,14 @@ FieldSolver& FieldSolver::operator=(const FieldSolver& o) {
   reference_ = o.reference_;
   refresh_interval_ = o.refresh_interval_;
   threads_ = o.threads_;
+  have_snapshot_ = o.have_snapshot_;
+  snap_q_ = o.snap_q_;
   have_previous_ = o.have_previous_;
   next_refresh_ = o.next_refresh_;
   last_refresh_step_ = o.last_refresh_step_;
+  previous_refresh_step_ = o.previous_refresh_step_;
+  forced_last_ = o.forced_last_;
+  charge_tolerance_ = o.charge_tolerance_;
   refreshes_ = o.refreshes_;
   cur_x_ = o.cur_x_; cur_y_ = o.cur_y_; cur_z_ = o.cur_z_;
   prev_x_ = o.prev_x_; prev_y_ = o.prev_y_; prev_z_ = o.prev_z_;
@@ -149,8 +195,9 @@ FieldSolver& FieldSolver::operator=(const FieldSolver& o) {
   return *this;
 }
 
-void FieldSolver::configure(bool reference, int refresh_interval, int threads) {
+void FieldSolver::configure(bool reference, int refresh_interval, int threads, double charge_tolerance) {
   reference_ = reference;
+  charge_tolerance_ = charge_tolerance;
   refresh_interval_ = refresh_interval < 1 ? 1 : refresh_interval;
   threads_ = threads < 1 ? 1 : (threads > 2 ? 2 : threads);
   // started here, once, so that no step ever starts a thread
@@ -161,34 +208,54 @@ void FieldSolver::configure(bool reference, int refresh_interval, int threads) {
 namespace {
 
 struct HalfJob {
-  const Beads* beads;
+  const float *x, *y, *z, *q;
+  std::size_t n;
   double *ex, *ey, *ez;
   std::size_t first, last;
 };
 
 void run_half(void* context) {
-  const HalfJob* job = static_cast<const HalfJob*>(context);
-  direct_field(*job->beads, job->ex, job->ey, job->ez, job->first, job->last);
+  const HalfJob* j = static_cast<const HalfJob*>(context);
+  direct_field_single(j->x, j->y, j->z, j->q, j->n, j->ex, j->ey, j->ez, j->first, j->last);
 }
 
 }  // namespace
 
 void FieldSolver::refresh(const Beads& b) {
   const std::size_t n = b.size();
+  snap_q_.assign(b.charge.begin(), b.charge.end());  // the charges the refresh saw
+  have_snapshot_ = true;
   std::swap(prev_x_, cur_x_);
   std::swap(prev_y_, cur_y_);
   std::swap(prev_z_, cur_z_);
   cur_x_.resize(n);
   cur_y_.resize(n);
   cur_z_.resize(n);
+  // positions relative to the first bead: single precision keeps ~1e-9 m near the bed, not near the origin
+  for (auto* v : {&single_x_, &single_y_, &single_z_, &single_q_}) v->resize(n);
+  const double ox = n ? b.x[0] : 0, oy = n ? b.y[0] : 0, oz = n ? b.z[0] : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    single_x_[i] = static_cast<float>(b.x[i] - ox);
+    single_y_[i] = static_cast<float>(b.y[i] - oy);
+    single_z_[i] = static_cast<float>(b.z[i] - oz);
+    single_q_[i] = static_cast<float>(b.charge[i] * 1e10);  // C × 1e10: clear of float's denormals
+  }
+  HalfJob all{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n,
+              cur_x_.data(), cur_y_.data(), cur_z_.data(), 0, n};
   if (threads_ == 1 || !helper_ || n < 256) {
-    direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data());
+    run_half(&all);
   } else {
     // two halves of the targets, each E_i summed in the same order as on one thread
-    HalfJob job{&b, cur_x_.data(), cur_y_.data(), cur_z_.data(), n / 2, n};
-    helper_->start(run_half, &job);
-    direct_field(b, cur_x_.data(), cur_y_.data(), cur_z_.data(), 0, n / 2);
+    HalfJob second = all, first = all;
+    second.first = first.last = n / 2;
+    helper_->start(run_half, &second);
+    run_half(&first);
     helper_->wait();
+  }
+  for (std::size_t i = 0; i < n; ++i) {  // undo the charge scaling
+    cur_x_[i] *= 1e-10;
+    cur_y_[i] *= 1e-10;
+    cur_z_[i] *= 1e-10;
   }
   ++refreshes_;
 }
@@ -203,15 +270,34 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
     ++refreshes_;
     return;
   }
-  if (step >= next_refresh_ || cur_x_.size() != n) {
+  // The charges moved since the last refresh: when they add up to more than charge_tolerance of the
+  // bed's charge, the far part is out of date in a way no extrapolation in time follows (a bed that
+  // starts charging gains a third of its charge at each impact), so refresh now.
+  bool charges_moved = false;
+  if (charge_tolerance_ > 0 && snap_q_.size() == n && step < next_refresh_) {
+    double moved = 0, total = 0;
+    const double* __restrict q = b.charge.data();
+    const double* __restrict q0 = snap_q_.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      moved += std::fabs(q[i] - q0[i]);
+      total += std::fabs(q[i]);
+    }
+    charges_moved = moved > charge_tolerance_ * total;
+  }
+  if (step >= next_refresh_ || cur_x_.size() != n || charges_moved) {
+    const bool same = have_snapshot_ && snap_q_.size() == n && prev_x_.size() == n && step > last_refresh_step_;
+    previous_refresh_step_ = last_refresh_step_;
     refresh(b);
-    // extrapolate only from two refreshes of the same beads, one interval apart
-    have_previous_ = prev_x_.size() == n && step == last_refresh_step_ + refresh_interval_;
+    // extrapolate from two refreshes of the same beads; after a refresh the charges forced, constant
+    // (the slope would carry the charge jump on)
+    have_previous_ = same && !charges_moved && !forced_last_;
+    forced_last_ = charges_moved;
     last_refresh_step_ = step;
     next_refresh_ = step + refresh_interval_;
   }
-  // linear extrapolation from the last two refreshes (constant after a gap)
-  const double a = have_previous_ ? double(step - last_refresh_step_) / refresh_interval_ : 0.0;
+  // linear extrapolation from the last two refreshes (constant after a gap or a forced refresh)
+  const double a = have_previous_ ? double(step - last_refresh_step_) / double(last_refresh_step_ - previous_refresh_step_)
+                                  : 0.0;
   double* __restrict fx = ex.data();
   double* __restrict fy = ey.data();
   double* __restrict fz = ez.data();

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   std::vector<tribo::Override> overrides;
   double warm = 0.5, timed = 0.2, sample_every = 1e-3;  // s of sim time
   double jitter = 0;                                      // m/s
+  bool timed_reference = false;  // time the reference field path (after a production warm-up)
   int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
   if (argc % 2 == 0) {
@@ -40,6 +41,13 @@ int main(int argc, char** argv) {
     else if (arg == "--name") name = v;
     else if (arg == "--jitter") jitter = std::atof(v.c_str());
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
+    else if (arg == "--timed-path") {
+      if (v != "reference" && v != "production") {
+        std::fprintf(stderr, "tribo_bench: --timed-path %s: allowed: reference, production\n", v.c_str());
+        return 2;
+      }
+      timed_reference = v == "reference";
+    }
     else {
       std::fprintf(stderr, "tribo_bench: unknown option %s\n", arg.c_str());
       return 2;
@@ -87,6 +95,7 @@ int main(int argc, char** argv) {
   }
   const double dt = config.time_step;
   system.run(static_cast<std::uint64_t>(warm / dt));
+  if (timed_reference) system.set_reference_field(true);
 
   const std::uint64_t steps = static_cast<std::uint64_t>(timed / dt);
   const std::uint64_t sample = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(sample_every / dt));
@@ -105,22 +114,35 @@ int main(int argc, char** argv) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // the production field against the direct sum at the same instant (MODEL.md §4), worst snapshot
-  double field_error = -1;
+  // the production field against the direct sum at the same instant (MODEL.md §4), worst snapshot. The
+  // step computes the field before its charge exchange, so the direct sum takes the charges from before
+  // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
+  double field_error = -1;         // RMS over the beads of |ΔE_i|/|E_i|
+  double field_error_global = -1;  // |ΔE| / |E| over all beads together
   if (field_snapshots > 0 && system.charging_enabled()) {
-    const tribo::Beads& b = system.beads();
-    std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
-    field_error = 0;
+    std::vector<double> ex, ey, ez;
+    tribo::Beads before;
+    field_error = field_error_global = 0;
     for (int k = 0; k < field_snapshots; ++k) {
-      system.run(1013);  // not a multiple of the refresh interval
-      tribo::direct_field(b, ex.data(), ey.data(), ez.data());
-      double err2 = 0;
-      for (std::size_t i = 0; i < b.size(); ++i) {
+      system.run(1012);  // not a multiple of the refresh interval
+      before = system.beads();
+      system.step();
+      before.x = system.beads().x;
+      before.y = system.beads().y;
+      before.z = system.beads().z;
+      const std::size_t n = before.size();
+      ex.assign(n, 0); ey.assign(n, 0); ez.assign(n, 0);
+      tribo::direct_field(before, ex.data(), ey.data(), ez.data());
+      double err2 = 0, diff2 = 0, ref2 = 0;
+      for (std::size_t i = 0; i < n; ++i) {
         const double dx = system.field().ex[i] - ex[i], dy = system.field().ey[i] - ey[i],
                      dz = system.field().ez[i] - ez[i], e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
         if (e2 > 0) err2 += (dx * dx + dy * dy + dz * dz) / e2;
+        diff2 += dx * dx + dy * dy + dz * dz;
+        ref2 += e2;
       }
-      field_error = std::max(field_error, std::sqrt(err2 / b.size()));
+      field_error = std::max(field_error, std::sqrt(err2 / n));
+      if (ref2 > 0) field_error_global = std::max(field_error_global, std::sqrt(diff2 / ref2));
     }
   }
   struct rusage usage;
@@ -128,11 +150,12 @@ int main(int argc, char** argv) {
   const double n = static_cast<double>(system.beads().size());
   std::printf("{\"name\": \"%s_%d\", \"beads\": %d, \"ns_per_particle_step\": %.4f, "
               "\"real_time_factor\": %.4f, \"peak_rss_mb\": %.2f, \"steps\": %llu, \"settled\": %s, "
-              "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e}\n",
+              "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e, "
+              "\"field_global_error\": %.3e}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
               static_cast<unsigned long long>(system.neighbours().builds()),
-              system.charging_enabled() ? "true" : "false", field_error);
+              system.charging_enabled() ? "true" : "false", field_error, field_error_global);
   return 0;
 }

@@ -1,6 +1,8 @@
 // RIG.md: every configuration error stops with one message naming key, value, range and file.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <string>
 
@@ -13,8 +15,9 @@
 namespace tribo {
 namespace {
 
+// A file of this process's own: ctest runs the tests in parallel processes sharing TempDir().
 std::string write_yaml(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }

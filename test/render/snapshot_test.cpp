@@ -1,5 +1,6 @@
 // The snapshot renderer (issue 5): colours where the beads are, background where they are not.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -89,7 +90,7 @@ TEST(SnapshotTest, WritesAPngAndRefusesAnUnknownCamera) {
   o.height = 48;
   SnapshotRenderer r(o);
   r.render(Beads(), {});
-  const std::string path = ::testing::TempDir() + "tribo_snapshot_test.png";
+  const std::string path = ::testing::TempDir() + "tribo_snapshot_test_" + std::to_string(getpid()) + ".png";
   r.write_png(path);
   std::ifstream f(path, std::ios::binary);
   char magic[8] = {};
