@@ -113,7 +113,7 @@ if(TRIBO_TESTS)
   set(TRIBO_ENV ${CATKIN_DEVEL_PREFIX}/env.sh)
   set(TRIBO_TEST_ENV "PATH=/usr/bin:/bin:$ENV{PATH}" "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home"
       "TRIBO_SCREENSHOT=${CMAKE_BINARY_DIR}/rviz_screenshot.png")
-  foreach(t rig_nodes params replay same_results snapshot)
+  foreach(t rig_nodes params replay same_results snapshot services)
     add_test(NAME rostest_${t} COMMAND ${TRIBO_ENV} rostest tribo_rig ${t}.test)
     set_tests_properties(rostest_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "${TRIBO_TEST_ENV}")
   endforeach()

@@ -10,45 +10,33 @@
 
 namespace tribo {
 
-void direct_field(const Beads& b, double* __restrict ex, double* __restrict ey, double* __restrict ez,
-                  std::size_t first, std::size_t last) {
-  const std::size_t n = b.size();
-  const double* __restrict x = b.x.data();
-  const double* __restrict y = b.y.data();
-  const double* __restrict z = b.z.data();
-  const double* __restrict q = b.charge.data();
-  // kLanes partial sums per target, each over a fixed subset of j and added in a fixed order at the end:
-  // the compiler vectorises across lanes (no reordering of any one sum), so the result is the same on
-  // every run and on one thread or two
-  constexpr std::size_t kLanes = 8;
-  const std::size_t blocked = n - n % kLanes;
+namespace {
+
+// Lanes partial sums per target, each over a fixed subset of j and added in a fixed order at the end:
+// the compiler vectorises across lanes (no reordering of any one sum), so the result is the same on
+// every run and on one thread or two. i's own term (r² = 0) is masked, keeping the loop branch-free.
+template <class Real, std::size_t Lanes>
+void lane_sum(const Real* __restrict x, const Real* __restrict y, const Real* __restrict z,
+              const Real* __restrict q, std::size_t n, double* __restrict ex, double* __restrict ey,
+              double* __restrict ez, std::size_t first, std::size_t last) {
+  const std::size_t blocked = n - n % Lanes;
   for (std::size_t i = first; i < last; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i];
-    double sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
-    for (std::size_t j0 = 0; j0 < blocked; j0 += kLanes) {
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        const std::size_t j = j0 + l;
-        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        // i's own term (r² = 0) is masked, keeping the loop branch-free
-        const double safe = r2 > 0 ? r2 : 1.0;
-        const double w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0;
-        sx[l] += w * dx;
-        sy[l] += w * dy;
-        sz[l] += w * dz;
-      }
-    }
-    for (std::size_t j = blocked; j < n; ++j) {
-      const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double safe = r2 > 0 ? r2 : 1.0;
-      const double w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0;
-      sx[j - blocked] += w * dx;
-      sy[j - blocked] += w * dy;
-      sz[j - blocked] += w * dz;
-    }
+    const Real xi = x[i], yi = y[i], zi = z[i];
+    Real sx[Lanes] = {}, sy[Lanes] = {}, sz[Lanes] = {};
+    auto term = [&](std::size_t j, std::size_t l) {
+      const Real dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real safe = r2 > 0 ? r2 : Real(1);
+      const Real w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : Real(0);
+      sx[l] += w * dx;
+      sy[l] += w * dy;
+      sz[l] += w * dz;
+    };
+    for (std::size_t j0 = 0; j0 < blocked; j0 += Lanes)
+      for (std::size_t l = 0; l < Lanes; ++l) term(j0 + l, l);
+    for (std::size_t j = blocked; j < n; ++j) term(j, j - blocked);
     double tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = 0; l < kLanes; ++l) {
+    for (std::size_t l = 0; l < Lanes; ++l) {
       tx += sx[l];
       ty += sy[l];
       tz += sz[l];
@@ -59,45 +47,15 @@ void direct_field(const Beads& b, double* __restrict ex, double* __restrict ey, 
   }
 }
 
-void direct_field_single(const float* __restrict x, const float* __restrict y, const float* __restrict z,
-                         const float* __restrict q, std::size_t n, double* __restrict ex, double* __restrict ey,
-                         double* __restrict ez, std::size_t first, std::size_t last) {
-  constexpr std::size_t kLanes = 16;
-  const std::size_t blocked = n - n % kLanes;
-  for (std::size_t i = first; i < last; ++i) {
-    const float xi = x[i], yi = y[i], zi = z[i];
-    float sx[kLanes] = {}, sy[kLanes] = {}, sz[kLanes] = {};
-    for (std::size_t j0 = 0; j0 < blocked; j0 += kLanes) {
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        const std::size_t j = j0 + l;
-        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        const float safe = r2 > 0 ? r2 : 1.0f;
-        const float w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0f;
-        sx[l] += w * dx;
-        sy[l] += w * dy;
-        sz[l] += w * dz;
-      }
-    }
-    for (std::size_t j = blocked; j < n; ++j) {
-      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const float r2 = dx * dx + dy * dy + dz * dz;
-      const float safe = r2 > 0 ? r2 : 1.0f;
-      const float w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : 0.0f;
-      sx[j - blocked] += w * dx;
-      sy[j - blocked] += w * dy;
-      sz[j - blocked] += w * dz;
-    }
-    double tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      tx += sx[l];
-      ty += sy[l];
-      tz += sz[l];
-    }
-    ex[i] = kCoulombConstant * tx;
-    ey[i] = kCoulombConstant * ty;
-    ez[i] = kCoulombConstant * tz;
-  }
+}  // namespace
+
+void direct_field(const Beads& b, double* ex, double* ey, double* ez, std::size_t first, std::size_t last) {
+  lane_sum<double, 8>(b.x.data(), b.y.data(), b.z.data(), b.charge.data(), b.size(), ex, ey, ez, first, last);
+}
+
+void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
+                         double* ey, double* ez, std::size_t first, std::size_t last) {
+  lane_sum<float, 16>(x, y, z, q, n, ex, ey, ez, first, last);
 }
 
 void direct_field(const Beads& b, double* ex, double* ey, double* ez) { direct_field(b, ex, ey, ez, 0, b.size()); }

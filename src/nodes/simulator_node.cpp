@@ -5,7 +5,6 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -30,24 +29,6 @@ namespace {
 
 const char* const kNode = "simulator";
 const char* const kPlateFrame = "plate";
-
-// particles/cloud: x, y, z (m) and charge (C) as float32, for rviz
-void to_cloud(const Beads& b, double t, sensor_msgs::PointCloud2& cloud) {
-  cloud.header.stamp = to_ros_time(t);
-  cloud.header.frame_id = kRigFrame;
-  sensor_msgs::PointCloud2Modifier modifier(cloud);
-  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                                sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
-                                "charge", 1, sensor_msgs::PointField::FLOAT32);
-  modifier.resize(b.size());
-  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), q(cloud, "charge");
-  for (std::size_t i = 0; i < b.size(); ++i, ++x, ++y, ++z, ++q) {
-    *x = static_cast<float>(b.x[i]);
-    *y = static_cast<float>(b.y[i]);
-    *z = static_cast<float>(b.z[i]);
-    *q = static_cast<float>(b.charge[i]);
-  }
-}
 
 // rig/markers: the plate (a thin disc) and the side wall (a translucent cylinder), in the plate frame
 visualization_msgs::MarkerArray box_markers(const RigConfig& c, double t) {

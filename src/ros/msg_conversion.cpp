@@ -1,5 +1,7 @@
 #include "ros/msg_conversion.h"
 
+#include <sensor_msgs/point_cloud2_iterator.h>
+
 #include <cmath>
 
 namespace tribo {
@@ -46,6 +48,23 @@ void from_msg(const tribo_rig::ParticleStates& msg, Beads& b, double density) {
       b.wz[i] = msg.angular_velocity[i].z;
     }
     if (i < msg.charge.size()) b.charge[i] = msg.charge[i];
+  }
+}
+
+void to_cloud(const Beads& b, double t, sensor_msgs::PointCloud2& cloud) {
+  cloud.header.stamp = to_ros_time(t);
+  cloud.header.frame_id = kRigFrame;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
+                                sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
+                                "charge", 1, sensor_msgs::PointField::FLOAT32);
+  modifier.resize(b.size());
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), q(cloud, "charge");
+  for (std::size_t i = 0; i < b.size(); ++i, ++x, ++y, ++z, ++q) {
+    *x = static_cast<float>(b.x[i]);
+    *y = static_cast<float>(b.y[i]);
+    *z = static_cast<float>(b.z[i]);
+    *q = static_cast<float>(b.charge[i]);
   }
 }
 

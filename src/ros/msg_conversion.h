@@ -1,6 +1,7 @@
 // Every conversion between core types and tribo_rig messages, in one place.
 #pragma once
 
+#include <sensor_msgs/PointCloud2.h>
 #include <tribo_rig/BedCharge.h>
 #include <tribo_rig/CollisionStats.h>
 #include <tribo_rig/ParticleStates.h>
@@ -22,6 +23,8 @@ ros::Time bag_time(double t);
 
 void to_msg(const Beads& beads, double t, tribo_rig::ParticleStates& msg);
 void from_msg(const tribo_rig::ParticleStates& msg, Beads& beads, double density);
+// particles/cloud for rviz: x, y, z (m) and charge (C) as float32, in the rig frame
+void to_cloud(const Beads& beads, double t, sensor_msgs::PointCloud2& cloud);
 tribo_rig::ShakerState to_msg(const PlateState& plate, double t, double gravity);
 tribo_rig::ShakerDrive to_msg(const ShakerDrive& drive);
 ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg);
