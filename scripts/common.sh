@@ -13,7 +13,7 @@ TRIBO_PACKAGES=(
   libros-rosgraph-msgs-dev libstd-srvs-dev libtf2-ros-dev libdiagnostic-updater-dev libdiagnostic-msgs-dev
   python3-roslaunch python3-rostest librostest-dev python3-rosparam python3-rostopic rosbash
   python3-tf2-msgs python3-diagnostic-msgs python3-pil libpng-dev zlib1g-dev libfreetype-dev fonts-dejavu-core
-  rviz xvfb libosmesa6-dev libgl-dev libx11-dev linux-perf
+  rviz xvfb xauth libgl1-mesa-dri libosmesa6-dev libgl-dev libx11-dev linux-perf python3-rospy
   libeigen3-dev libyaml-cpp-dev libgtest-dev lammps
 )
 
