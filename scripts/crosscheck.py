@@ -27,11 +27,11 @@ def p95(values):
 JITTER = 0.01
 
 
-def lammps_heights(beads, warm_steps, sample_steps, every, work, seed):
+def lammps_heights(beads, warm_steps, sample_steps, every, work, seed, lammps_input=None):
     bench.settled_bed_for_lammps(beads * bench.BEAD_MASS, beads, work,
                                  ("--jitter", str(JITTER), "--set", f"bed.seed={seed}"))
     # the reference input, but keeping the velocities of the data file
-    with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as src:
+    with open(lammps_input or os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as src:
         text = src.read()
     assert "velocity all set 0 0 0\n" in text, "the reference input no longer zeroes velocities"
     with open(os.path.join(work, "vibrated_bed.in"), "w") as dst:
@@ -82,6 +82,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="2 seeds and 0.5 s sampled instead of 4 and 2 s")
     ap.add_argument("--beads", default="95,764")
     ap.add_argument("--seeds", type=int, help="independent beds per code (default 4, --quick 2)")
+    ap.add_argument("--lammps-input", help="a variant of the reference input for LAMMPS (to probe a difference)")
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (to probe a difference; repeatable)")
     args = ap.parse_args()
@@ -99,7 +100,8 @@ def main():
         for seed in range(1, seeds + 1):
             with tempfile.TemporaryDirectory() as work:
                 bench.log(f"{beads} beads, seed {seed}: LAMMPS")
-                lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed)
+                lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed,
+                                        args.lammps_input)
                 bench.log(f"{beads} beads, seed {seed}: tribo_rig")
                 om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed,
                                      [a for kv in args.ours_set for a in ("--set", kv)])

@@ -232,7 +232,10 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   // bed's charge, the far part is out of date in a way no extrapolation in time follows (a bed that
   // starts charging gains a third of its charge at each impact), so refresh now.
   bool charges_moved = false;
-  if (charge_tolerance_ > 0 && snap_q_.size() == n && step < next_refresh_) {
+  // (no sooner than a third of the interval after the last: in a fresh run the charges move every step,
+  // and a refresh every step is O(N²) per step)
+  if (charge_tolerance_ > 0 && snap_q_.size() == n && step < next_refresh_ &&
+      step >= last_refresh_step_ + std::max(1, refresh_interval_ / 3)) {
     double moved = 0, total = 0;
     const double* __restrict q = b.charge.data();
     const double* __restrict q0 = snap_q_.data();
