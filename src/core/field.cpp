@@ -128,38 +128,13 @@ void HelperThread::wait() {
   state_->done.wait(lock, [this] { return !state_->pending; });
 }
 
-FieldSolver::FieldSolver(const FieldSolver& o) { *this = o; }
-
-FieldSolver& FieldSolver::operator=(const FieldSolver& o) {
-  if (this == &o) return *this;
-  std::unique_ptr<HelperThread> keep = std::move(helper_);
-  ex = o.ex; ey = o.ey; ez = o.ez;
-  reference_ = o.reference_;
-  refresh_interval_ = o.refresh_interval_;
-  threads_ = o.threads_;
-  have_snapshot_ = o.have_snapshot_;
-  snap_q_ = o.snap_q_;
-  have_previous_ = o.have_previous_;
-  next_refresh_ = o.next_refresh_;
-  last_refresh_step_ = o.last_refresh_step_;
-  previous_refresh_step_ = o.previous_refresh_step_;
-  forced_last_ = o.forced_last_;
-  charge_tolerance_ = o.charge_tolerance_;
-  refreshes_ = o.refreshes_;
-  cur_x_ = o.cur_x_; cur_y_ = o.cur_y_; cur_z_ = o.cur_z_;
-  prev_x_ = o.prev_x_; prev_y_ = o.prev_y_; prev_z_ = o.prev_z_;
-  helper_ = std::move(keep);
-  if (!helper_ && threads_ > 1 && !reference_) helper_ = std::make_unique<HelperThread>();
-  return *this;
-}
-
 void FieldSolver::configure(bool reference, int refresh_interval, int threads, double charge_tolerance) {
   reference_ = reference;
   charge_tolerance_ = charge_tolerance;
   refresh_interval_ = refresh_interval < 1 ? 1 : refresh_interval;
   threads_ = threads < 1 ? 1 : (threads > 2 ? 2 : threads);
   // started here, once, so that no step ever starts a thread
-  if (threads_ > 1 && !reference_ && !helper_) helper_ = std::make_unique<HelperThread>();
+  if (threads_ > 1 && !reference_) helper_.start();
   reset();
 }
 
@@ -200,15 +175,16 @@ void FieldSolver::refresh(const Beads& b) {
   }
   HalfJob all{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n,
               cur_x_.data(), cur_y_.data(), cur_z_.data(), 0, n};
-  if (threads_ == 1 || !helper_ || n < 256) {
+  HelperThread* helper = helper_.get();
+  if (threads_ == 1 || !helper || n < 256) {
     run_half(&all);
   } else {
     // two halves of the targets, each E_i summed in the same order as on one thread
     HalfJob second = all, first = all;
     second.first = first.last = n / 2;
-    helper_->start(run_half, &second);
+    helper->start(run_half, &second);
     run_half(&first);
-    helper_->wait();
+    helper->wait();
   }
   for (std::size_t i = 0; i < n; ++i) {  // undo the charge scaling
     cur_x_[i] *= 1e-10;

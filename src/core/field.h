@@ -41,6 +41,27 @@ class HelperThread {
   State* state_;
 };
 
+// Owns a HelperThread, if any; a copy gets a helper of its own (a thread cannot be shared), so that
+// the classes holding one can keep their default copies.
+class HelperHandle {
+ public:
+  HelperHandle() = default;
+  HelperHandle(const HelperHandle& o) : thread_(o.thread_ ? std::make_unique<HelperThread>() : nullptr) {}
+  HelperHandle& operator=(const HelperHandle& o) {
+    if (this != &o && bool(o.thread_) != bool(thread_)) thread_ = o.thread_ ? std::make_unique<HelperThread>() : nullptr;
+    return *this;
+  }
+  HelperHandle(HelperHandle&&) noexcept = default;
+  HelperHandle& operator=(HelperHandle&&) noexcept = default;
+  void start() {
+    if (!thread_) thread_ = std::make_unique<HelperThread>();
+  }
+  HelperThread* get() const { return thread_.get(); }
+
+ private:
+  std::unique_ptr<HelperThread> thread_;
+};
+
 // The field the simulation uses. Reference mode: the direct sum every step. Production mode (multi-rate):
 // the direct sum over all pairs (single precision, on one thread or two) every `refresh_interval` steps,
 // and early when the charges have moved by more than `charge_tolerance` of the bed's since the last
@@ -49,13 +70,6 @@ class HelperThread {
 // the same field.
 class FieldSolver {
  public:
-  FieldSolver() = default;
-  FieldSolver(const FieldSolver& other);  // the data, and a helper thread of its own
-  FieldSolver& operator=(const FieldSolver& other);
-  FieldSolver(FieldSolver&&) noexcept = default;
-  FieldSolver& operator=(FieldSolver&&) noexcept = default;
-  ~FieldSolver() = default;
-
   // charge_tolerance: refresh early once the charge moved since the last refresh exceeds this fraction
   // of the bed's (Σ|Δq_i| > tol Σ|q_i|); 0: never early
   void configure(bool reference, int refresh_interval, int threads, double charge_tolerance = 0);
@@ -83,7 +97,7 @@ class FieldSolver {
   std::vector<double> cur_x_, cur_y_, cur_z_, prev_x_, prev_y_, prev_z_;  // refreshed fields, V/m
   std::vector<double> snap_q_;                                            // charges at the last refresh
   std::vector<float> single_x_, single_y_, single_z_, single_q_;           // the beads, for the sum
-  std::unique_ptr<HelperThread> helper_;
+  HelperHandle helper_;  // copies get a helper thread of their own
 };
 
 }  // namespace tribo

@@ -12,15 +12,10 @@ const char* const kShakerStateTopic = "shaker/state";
 const char* const kBedChargeTopic = "bed/charge";
 const char* const kCollisionStatsTopic = "collisions/stats";
 
-namespace {
-
-// Steps between outputs at `rate` Hz of sim time (0: never).
 std::uint64_t interval_steps(double rate, double dt) {
   if (rate <= 0) return 0;
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (rate * dt))));
 }
-
-}  // namespace
 
 RigOutputs::RigOutputs(const RigConfig& c, const DemSystem& system)
     : every_states_(interval_steps(c.particle_states_rate, c.time_step)),

@@ -22,6 +22,9 @@ extern const char* const kShakerStateTopic;     // "shaker/state"
 extern const char* const kBedChargeTopic;       // "bed/charge"
 extern const char* const kCollisionStatsTopic;  // "collisions/stats"
 
+// Steps between outputs at `rate` Hz of sim time with a step of dt s (0: never).
+std::uint64_t interval_steps(double rate, double dt);
+
 class OutputSink {
  public:
   virtual ~OutputSink() = default;

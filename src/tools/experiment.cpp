@@ -20,12 +20,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Steps between outputs at `rate` Hz of sim time (0: never).
-std::uint64_t interval_steps(double rate, double dt) {
-  if (rate <= 0) return 0;
-  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (rate * dt))));
-}
-
 // The rig's outputs into a bag, stamped in sim time.
 class BagSink : public OutputSink {
  public:
