@@ -4,7 +4,8 @@ Each case runs ours and LAMMPS alternately, several times, and reports medians; 
 per particle-step / LAMMPS's (mechanics only, one core), measured in the same run on the same settled bed.
 mechanics_N: our mechanics alone, one thread. full_N: our full physics (charging, the production field on
 two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-step direct sum, timed on a
-short stretch) and field_rms_error (the worst of 5 snapshots against the direct sum, MODEL.md §4).
+short stretch), field_rms_error (the worst of 20 instants against the direct sum, MODEL.md §4) and
+fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
 """
 import argparse
@@ -119,11 +120,13 @@ def main():
                 box += ["--set", "bed.settle_time_max=0.3"]
             settled_bed_for_lammps(bed_mass, beads, work, box)
             ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
+            # every run of the case starts from one settled bed, settled once (10^4 beads take minutes)
+            ours_args += ["--settled", os.path.join(work, f"settled_{name}.ckpt")]
             ours, theirs, rtf, rss, errors = [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
                 o = run_ours(bed_mass, warm_steps * dt, timed_steps * dt,
-                             ours_args + (["--field-error", "5"] if kind == "full" else []))
+                             ours_args + (["--field-error", "20"] if kind == "full" else []))
                 assert o["beads"] == beads, o
                 ours.append(o["ns_per_particle_step"])
                 rtf.append(o["real_time_factor"])
@@ -150,6 +153,13 @@ def main():
                 ref = run_ours(bed_mass, warm_steps * dt, short * dt, ours_args + ["--timed-path", "reference"])
                 case["reference_ns_per_particle_step"] = round(ref["ns_per_particle_step"], 3)
                 case["field_rms_error"] = max(errors)
+                # and from t = 0 of a fresh charging run, through the first impacts (each adds a good part
+                # of the bed's charge): 1012 steps between instants
+                instants = 20 if big else 100
+                log(f"{name}: field error over the first {instants * 1012 * dt:.2f} s of a fresh run")
+                fresh = run_ours(bed_mass, 0.0, 1e-6, ours_args + ["--field-error", str(instants)])
+                case["fresh_field_rms_error"] = fresh["field_rms_error"]
+                case["field_split"] = o["field_split"]
                 case["field_threads"] = 2
             results.append(case)
             log(json.dumps(results[-1]))

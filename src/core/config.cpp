@@ -239,22 +239,31 @@ void read_rig(const YAML::Node& root, const std::string& file, RigConfig& c) {
   }
 }
 
+// a whole-number key into an int
+void integer(Section& s, const char* key, int& value, double min, double max) {
+  std::uint64_t v = static_cast<std::uint64_t>(value);
+  s.integer(key, v, min, max);
+  value = static_cast<int>(v);
+}
+
 void read_charging(const YAML::Node& root, const std::string& file, RigConfig& c) {
   Section top(root, "", file);
   top.flag("enabled", c.charging.enabled);
   top.number("tunnelling_distance", c.charging.tunnelling_distance, open_lo(0, 1e-4, "m"));
   top.number("relaxation_fraction", c.charging.relaxation_fraction, closed(0, 1, "per 1 us step"));
   top.number("initial_charge", c.charging.initial_charge, closed(-1e-9, 1e-9, "C"));
-  top.flag("reference_field", c.charging.reference_field);
-  double interval = c.charging.field_refresh_interval;
-  top.number("field_refresh_interval", interval, closed(1, 10000, "steps"));
-  c.charging.field_refresh_interval = static_cast<int>(interval);
-  top.number("field_charge_tolerance", c.charging.field_charge_tolerance, closed(0, 1, ""));
+  FieldSettings& f = c.charging.field;
+  top.flag("reference_field", f.reference);
+  integer(top, "field_refresh_interval", f.refresh_interval, 1, 10000);
+  top.number("field_motion_tolerance", f.motion_tolerance, closed(0, 1e-3, "m"));
+  top.number("field_charge_tolerance", f.charge_tolerance, closed(0, 1, ""));
+  integer(top, "field_split_beads", f.split_beads, 2, 100000000);
+  top.number("field_near_radius", f.near_radius, closed(0, 1, "m"));
+  integer(top, "field_far_interval", f.far_interval, 1, 1000000);
+  top.number("field_far_motion_tolerance", f.far_motion_tolerance, closed(0, 1e-2, "m"));
   top.flag("plate_field", c.charging.plate_field);
   top.vector3("external_field", c.charging.external_field, closed(-1e8, 1e8, "V/m"));
-  double threads = c.charging.field_threads;
-  top.number("field_threads", threads, closed(1, 2, "threads"));
-  c.charging.field_threads = static_cast<int>(threads);
+  integer(top, "field_threads", f.threads, 1, 2);
   top.number("work_function_bead", c.bead_material.work_function, closed(0, 20, "eV"));
   top.number("work_function_box", c.box_material.work_function, closed(0, 20, "eV"));
 }

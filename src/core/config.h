@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/contact_law.h"
+#include "core/field_settings.h"
 #include "core/shaker.h"
 
 namespace tribo {
@@ -31,10 +32,7 @@ struct ChargingConfig {  // MODEL.md §5
   double tunnelling_distance = 2e-7;  // δc, m
   double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
   double initial_charge = 0;          // q0 per bead, C
-  bool reference_field = false;       // true: direct sum every step (the reference path)
-  int field_refresh_interval = 30;    // steps between direct sums in the production path
-  int field_threads = 2;              // threads of the production field (1 or 2)
-  double field_charge_tolerance = 3e-4;  // refresh early when Σ|Δq| since the last refresh > this × Σ|q|
+  FieldSettings field;                // how the field is computed (reference or production path)
   // Optional fields (MODEL.md §4), off by default; both act on beads and at contacts.
   bool plate_field = false;                      // field of the plate's charge as a uniform disc
   std::array<double, 3> external_field{0, 0, 0};  // V/m, uniform

@@ -19,13 +19,12 @@ DemSystem::DemSystem(const RigConfig& c)
       bead_density_(c.bead_material.density),
       max_radius_(c.bead_radius()) {
   charging_ = c.charging.enabled;
-  reference_field_ = c.charging.reference_field;
+  reference_field_ = c.charging.field.reference;
   law_.tunnelling_distance = c.charging.tunnelling_distance;
   law_.relaxation_fraction = c.charging.relaxation_fraction;
   law_.time_step = c.time_step;
   wall_potential_ = c.box_material.work_function - c.bead_material.work_function;
-  field_.configure(c.charging.reference_field, c.charging.field_refresh_interval, c.charging.field_threads,
-                   c.charging.field_charge_tolerance);
+  field_.configure(c.charging.field);
   applied_.configure(c.charging.plate_field, c.charging.external_field, c.box_radius);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/beads.h"
+#include "core/field_settings.h"
 
 namespace tribo {
 
@@ -62,41 +63,85 @@ class HelperHandle {
   std::unique_ptr<HelperThread> thread_;
 };
 
+// One rate of the multi-rate field: a part of E refreshed at once and extrapolated linearly in time
+// between refreshes, plus the exact field of the charge moved since.
+struct FieldLevel {
+  std::vector<double> base_x, base_y, base_z;     // V/m: the last refresh, plus the charge moved since
+  std::vector<double> slope_x, slope_y, slope_z;  // V/m per step: the motion's, from the last two refreshes
+  std::vector<double> fresh_x, fresh_y, fresh_z;  // V/m: a refresh being made
+  std::vector<double> held_q;                     // C, the charges the level holds
+  std::vector<double> at_x, at_y, at_z;           // m, positions at the last refresh
+  std::vector<double> pace_x, pace_y, pace_z;     // m per step, their change between the last two
+  std::uint64_t last = 0, next = 0;               // steps
+  bool have_one = false, have_slope = false;
+  int interval = 1;
+  double motion_tolerance = 0;  // m
+
+  // the refresh is due: its interval is up, or the beads have left the extrapolation by more than the
+  // motion tolerance (an impact reverses velocities within a few steps)
+  bool due(const Beads& beads, std::uint64_t step) const;
+  // a refresh at `step`: begin() records the positions and charges, the caller fills fresh_*, finish()
+  // makes it the base. The slope runs from the old base (the last refresh plus the charge moved since:
+  // today's charges at the old positions) to the fresh one, so it is the motion's alone.
+  void begin(const Beads& beads, std::uint64_t step);
+  void finish(std::uint64_t step);
+};
+
 // The field the simulation uses. Reference mode: the direct sum every step. Production mode (multi-rate):
-// the direct sum over all pairs (single precision, on one thread or two) every `refresh_interval` steps,
-// and early when the charges have moved by more than `charge_tolerance` of the bed's since the last
-// one; linearly extrapolated in between from the last two refreshes (constant after an early one: its
-// slope would carry a charge jump on). Each E_i is summed in one fixed order: one thread or two give
-// the same field.
+// - the direct sum over all pairs (single precision, on one thread or two) every `refresh_interval`
+//   steps and early when the beads leave its linear extrapolation, which follows the motion in between;
+// - in a large bed, the same for the near part alone (pairs within `near_radius`, from a cell grid),
+//   while the slowly changing far part is refreshed every `far_interval` steps;
+// - on top, the exact field of the charge moved since the refreshes, added bead by bead once a bead's
+//   change exceeds `charge_tolerance` of the bed's mean |q| (no extrapolation in time follows a bed
+//   that starts charging: it gains a good part of its charge at one impact).
+// Each E_i is summed in one fixed order: one thread or two give the same field.
 class FieldSolver {
  public:
-  // charge_tolerance: refresh early once the charge moved since the last refresh exceeds this fraction
-  // of the bed's (Σ|Δq_i| > tol Σ|q_i|); 0: never early
-  void configure(bool reference, int refresh_interval, int threads, double charge_tolerance = 0);
+  void configure(const FieldSettings& settings);
   // The field at step `step` for the current positions and charges.
   void update(const Beads& beads, std::uint64_t step);
-  void reset() { have_previous_ = false; have_snapshot_ = false; next_refresh_ = 0; }
+  void reset() {
+    far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
+    far_.held_q.clear();
+    near_.held_q.clear();
+  }
   void set_reference(bool on) {
-    reference_ = on;
+    settings_.reference = on;
     reset();
   }
 
   std::vector<double> ex, ey, ez;  // V/m, at the bead centres
-  std::uint64_t refreshes() const { return refreshes_; }
-  int threads() const { return threads_; }
+  std::uint64_t refreshes() const { return refreshes_; }            // all-pairs sums
+  std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
+  std::uint64_t moved_sources() const { return moved_sources_; }    // beads whose moved charge was added
+  bool split() const { return split_; }
+  int threads() const { return settings_.threads; }
+  const FieldSettings& settings() const { return settings_; }
 
  private:
-  void refresh(const Beads& beads);
+  void refresh_all(const Beads& beads, std::uint64_t step);
+  void refresh_near(const Beads& beads, std::uint64_t step);
+  void add_moved_charges(const Beads& beads);
+  void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near);
+  void load_single(const Beads& beads);
+  void run_split(void (*job)(void*), void* first, void* second);
+  void combine(std::uint64_t step);
 
-  bool reference_ = true;
-  int refresh_interval_ = 1, threads_ = 1;
-  bool have_previous_ = false, have_snapshot_ = false;
-  std::uint64_t next_refresh_ = 0, last_refresh_step_ = 0, previous_refresh_step_ = 0, refreshes_ = 0;
-  bool forced_last_ = false;
-  double charge_tolerance_ = 0;
-  std::vector<double> cur_x_, cur_y_, cur_z_, prev_x_, prev_y_, prev_z_;  // refreshed fields, V/m
-  std::vector<double> snap_q_;                                            // charges at the last refresh
-  std::vector<float> single_x_, single_y_, single_z_, single_q_;           // the beads, for the sum
+  FieldSettings settings_;
+  bool split_ = false;
+  double near_inner_ = 0, near_outer_ = 0;  // m, the smoothstep's ends
+  FieldLevel far_, near_;                   // without a split, far_ is the whole field
+  // both levels' sum as one linear function of the step, E = base + (step − since) slope, remade at
+  // every refresh: each step reads two arrays per component
+  std::vector<double> total_base_x_, total_base_y_, total_base_z_, total_slope_x_, total_slope_y_, total_slope_z_;
+  std::uint64_t total_since_ = 0;
+  std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
+  std::vector<float> single_x_, single_y_, single_z_, single_q_;  // the beads, for the sums
+  std::vector<double> all_x_, all_y_, all_z_;                     // V/m, the whole field at a refresh
+  // the near part's cell grid: beads sorted by cell (x fastest), each cell's first sorted bead
+  std::vector<int> cell_start_, cell_fill_, cell_of_, sorted_, sorted_cell_;
+  std::vector<float> sorted_x_, sorted_y_, sorted_z_, sorted_q_;
   HelperHandle helper_;  // copies get a helper thread of their own
 };
 

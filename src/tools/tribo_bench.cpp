@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   bool timed_reference = false;  // time the reference field path (after a production warm-up)
   int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
+  std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
   if (argc % 2 == 0) {
     std::fprintf(stderr, "tribo_bench: option %s needs a value\n", argv[argc - 1]);
     return 2;
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     else if (arg == "--export-lammps") lammps_file = v;
     else if (arg == "--name") name = v;
     else if (arg == "--jitter") jitter = std::atof(v.c_str());
+    else if (arg == "--settled") settled_file = v;
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
     else if (arg == "--timed-path") {
       if (v != "reference" && v != "production") {
@@ -62,7 +64,23 @@ int main(int argc, char** argv) {
     return 1;
   }
   tribo::DemSystem system(config);
-  const tribo::SettleReport settle = tribo::build_settled_bed(system, config);
+  tribo::SettleReport settle;
+  std::ifstream settled_in(settled_file);
+  if (!settled_file.empty() && settled_in) {
+    try {
+      system.restore(settled_in);
+      settle.settled = true;
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "tribo_bench: %s: %s\n", settled_file.c_str(), e.what());
+      return 1;
+    }
+  } else {
+    settle = tribo::build_settled_bed(system, config);
+    if (!settled_file.empty()) {
+      std::ofstream out(settled_file);
+      system.save(out);
+    }
+  }
   if (jitter > 0) {
     // A settled bed starts in lockstep: identical beads at rest bounce identically until contacts
     // break the symmetry, and how soon that happens depends on round-off. The cross-check gives both
@@ -102,6 +120,8 @@ int main(int argc, char** argv) {
   std::ofstream heights;
   if (!heights_file.empty()) heights.open(heights_file);
   std::vector<double> scratch;
+  const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
+                      near_before = system.field().near_refreshes();
   const auto start = std::chrono::steady_clock::now();
   if (heights_file.empty()) {
     system.run(steps);
@@ -114,6 +134,10 @@ int main(int argc, char** argv) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // how the production field spent the timed run: refreshes and exactly-added charge moves per step
+  const double refreshes_per_step = double(system.field().refreshes() - refreshes_before) / double(steps);
+  const double moved_per_step = double(system.field().moved_sources() - moved_before) / double(steps);
+  const double near_per_step = double(system.field().near_refreshes() - near_before) / double(steps);
   // the production field against the direct sum at the same instant (MODEL.md §4), worst snapshot. The
   // step computes the field before its charge exchange, so the direct sum takes the charges from before
   // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
@@ -141,6 +165,8 @@ int main(int argc, char** argv) {
         diff2 += dx * dx + dy * dy + dz * dz;
         ref2 += e2;
       }
+      if (std::getenv("TRIBO_FIELD_TRACE"))
+        std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), std::sqrt(err2 / n), std::sqrt(diff2 / ref2));
       field_error = std::max(field_error, std::sqrt(err2 / n));
       if (ref2 > 0) field_error_global = std::max(field_error_global, std::sqrt(diff2 / ref2));
     }
@@ -151,11 +177,13 @@ int main(int argc, char** argv) {
   std::printf("{\"name\": \"%s_%d\", \"beads\": %d, \"ns_per_particle_step\": %.4f, "
               "\"real_time_factor\": %.4f, \"peak_rss_mb\": %.2f, \"steps\": %llu, \"settled\": %s, "
               "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e, "
-              "\"field_global_error\": %.3e}\n",
+              "\"field_global_error\": %.3e, \"field_refreshes_per_step\": %.4f, "
+              "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
               static_cast<unsigned long long>(system.neighbours().builds()),
-              system.charging_enabled() ? "true" : "false", field_error, field_error_global);
+              system.charging_enabled() ? "true" : "false", field_error, field_error_global, refreshes_per_step,
+              moved_per_step, system.field().split() ? "true" : "false", near_per_step);
   return 0;
 }

@@ -109,9 +109,37 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
   EXPECT_GT(s.bead_charge(), 0.0);
 }
 
-TEST(FieldTest, ProductionFieldMeetsTheErrorBoundAgainstTheDirectSum) {
+// The worst RMS relative error of the production field against the direct sum at the same instant
+// (MODEL.md §4), over `snapshots` instants 1012 steps apart (not a multiple of the refresh interval, so
+// that every phase of the extrapolation is seen). The step computes the field before its charge
+// exchange: the direct sum takes the charges from before the step, at the positions of the step.
+double worst_field_error(DemSystem& s, int snapshots) {
+  std::vector<double> ex, ey, ez, charge_before;
+  double worst = 0;
+  for (int snapshot = 0; snapshot < snapshots; ++snapshot) {
+    s.run(1012);
+    charge_before = s.beads().charge;
+    s.step();
+    Beads b = s.beads();
+    b.charge = charge_before;
+    ex.assign(b.size(), 0);
+    ey.assign(b.size(), 0);
+    ez.assign(b.size(), 0);
+    direct_field(b, ex.data(), ey.data(), ez.data());
+    double err2 = 0;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
+      const double e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
+      if (e2 > 0) err2 += (dx * dx + dy * dy + dz * dz) / e2;
+    }
+    worst = std::max(worst, std::sqrt(err2 / b.size()));
+  }
+  return worst;
+}
+
+TEST(FieldTest, ProductionFieldMeetsTheErrorBoundOnAChargedBed) {
   // MODEL.md §4: RMS relative error of E over all beads ≤ 1e-3 against the direct sum at the same
-  // instant, at every one of 12 snapshots spread over the refresh cycle (the default production path)
+  // instant, on a bed given the strongly inhomogeneous charge of a charging run and then vibrated
   for (double mass : {1e-3, 8e-3}) {
     RigConfig c;
     c.bed_mass = mass;
@@ -119,26 +147,34 @@ TEST(FieldTest, ProductionFieldMeetsTheErrorBoundAgainstTheDirectSum) {
     c.charging.enabled = true;
     DemSystem s(c);
     build_settled_bed(s, c);
-    // give the bed the strongly inhomogeneous charge of a charging run, then let it move
     Random rng(11);
     for (double& q : s.beads().charge) q = 3e-10 * rng.uniform() * (rng.uniform() < 0.8 ? 1 : -0.3);
     s.run(20000);
-    const Beads& b = s.beads();
-    std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
-    double worst = 0;
-    for (int snapshot = 0; snapshot < 12; ++snapshot) {
-      s.run(1013);  // not a multiple of the refresh interval: every phase of the extrapolation is seen
-      direct_field(b, ex.data(), ey.data(), ez.data());
-      double err2 = 0;
-      for (std::size_t i = 0; i < b.size(); ++i) {
-        const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
-        err2 += (dx * dx + dy * dy + dz * dz) / (ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i]);
-      }
-      const double rms = std::sqrt(err2 / b.size());
-      EXPECT_LE(rms, 1e-3) << mass * 1e3 << " g bed, snapshot " << snapshot << ": RMS relative error of E";
-      worst = std::max(worst, rms);
-    }
+    const double worst = worst_field_error(s, 12);
+    EXPECT_LE(worst, 1e-3) << mass * 1e3 << " g bed: RMS relative error of E";
     RecordProperty("field_rms_error_" + std::to_string(int(mass * 1e3)) + "g", std::to_string(worst));
+  }
+}
+
+TEST(FieldTest, ProductionFieldMeetsTheErrorBoundWhileAFreshBedStartsCharging) {
+  // the same bound from t = 0 of a charging run, through the first impacts on the plate: each adds a
+  // good part of the bed's charge (no extrapolation in time follows that), and each reverses the beads'
+  // velocities within a few steps; both with the whole field refreshed at once and with the field split
+  // into near and far parts (as in large beds; here forced on the 8 g bed)
+  for (int split_beads : {100000000, 500}) {
+    RigConfig c;
+    c.bed_mass = 8e-3;
+    c.settle_time_max = 0.3;
+    c.charging.enabled = true;
+    c.charging.field.split_beads = split_beads;
+    DemSystem s(c);
+    build_settled_bed(s, c);
+    const double worst = worst_field_error(s, 80);  // 0.08 s: the first impacts
+    EXPECT_GT(s.bead_charge(), 0.0);
+    EXPECT_EQ(s.field().split(), split_beads < 764);
+    EXPECT_LE(worst, 1e-3) << (s.field().split() ? "split" : "whole") << " field: RMS relative error of E";
+    RecordProperty(std::string("fresh_field_rms_error_") + (s.field().split() ? "split" : "whole"),
+                   std::to_string(worst));
   }
 }
 
@@ -152,7 +188,7 @@ TEST(FieldTest, ProductionFieldLeavesTheChargeHistoryUnchanged) {
   c.charging.enabled = true;
   c.charging.initial_charge = 2e-12;  // a charged bed from the start: the field matters at once
   RigConfig reference = c;
-  reference.charging.reference_field = true;
+  reference.charging.field.reference = true;
   DemSystem production_bed(c), reference_bed(reference);
   build_settled_bed(production_bed, c);
   build_settled_bed(reference_bed, reference);
@@ -191,8 +227,13 @@ DemSystem settled_charging_bed(double tunnelling_distance, double bed_mass) {
 }
 
 // Vibrates `s` for `duration` s; returns Σq (C) every `every` s.
-std::vector<double> charging_series(DemSystem s, int threads, double duration, double every) {
-  s.field().configure(false, RigConfig().charging.field_refresh_interval, threads);
+// With split_beads ≤ the bed's beads, the field is split into near and far parts.
+std::vector<double> charging_series(DemSystem s, int threads, double duration, double every,
+                                    int split_beads = FieldSettings().split_beads) {
+  FieldSettings field = RigConfig().charging.field;
+  field.threads = threads;
+  field.split_beads = split_beads;
+  s.field().configure(field);
   std::vector<double> q;
   const auto chunk = static_cast<std::uint64_t>(std::llround(every / s.time_step()));
   for (double t = 0; t < duration - 1e-12; t += every) {
@@ -221,6 +262,11 @@ TEST(ChargingTest, SameSeedSameChargeHistoryOnOneThreadAndOnTwo) {
   ASSERT_GT(one.back(), 0.0);
   EXPECT_EQ(one, again);
   EXPECT_EQ(one, two);
+  // the same with the field split into near and far parts (the near part's targets split too)
+  const auto split_one = charging_series(bed, 1, 0.06, 0.01, 500);
+  const auto split_two = charging_series(bed, 2, 0.06, 0.01, 500);
+  ASSERT_GT(split_one.back(), 0.0);
+  EXPECT_EQ(split_one, split_two);
 }
 
 }  // namespace

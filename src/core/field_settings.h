@@ -1,0 +1,27 @@
+// How the production field is computed (MODEL.md §4): the knobs of FieldSolver, read from charging.yaml.
+#pragma once
+
+namespace tribo {
+
+struct FieldSettings {
+  bool reference = false;  // true: the direct all-pairs sum every step (the reference path)
+  int threads = 2;         // threads of the direct sums (1 or 2)
+  // the near part (the whole field in a bed too small to split): refreshed every `refresh_interval`
+  // steps, and early once the beads' RMS misfit against its linear extrapolation exceeds
+  // `motion_tolerance`
+  int refresh_interval = 30;       // steps
+  double motion_tolerance = 1e-7;  // m; 0: never early
+  // a bead's charge change since the field last held it is added exactly once it exceeds this fraction
+  // of the bed's mean |q| (0: every change at once)
+  double charge_tolerance = 1e-4;
+  // Beds of at least `split_beads` beads split the field smoothly at `near_radius`: pairs closer than
+  // near_radius/2 are near, pairs beyond near_radius far, a smoothstep in between. The far part, which
+  // changes slowly, is refreshed (an all-pairs sum) every `far_interval` steps or once the misfit exceeds
+  // `far_motion_tolerance`; the near part, from a cell grid, as above.
+  int split_beads = 2000;
+  double near_radius = 6e-3;           // m
+  int far_interval = 600;              // steps
+  double far_motion_tolerance = 1e-6;  // m
+};
+
+}  // namespace tribo
