@@ -10,7 +10,7 @@ work_function_box: 4.90       # eV, polypropylene
 reference_field: false        # true: the direct all-pairs sum every step (the reference path, slow)
 field_threads: 2              # threads of the production path's sums (1 or 2)
 field_refresh_interval: 30    # steps between sums of the field (its near part in a split bed) (1..10000)
-field_motion_tolerance: 1.0e-7  # m, refresh early once the beads' RMS misfit against the field's extrapolation exceeds it (0..1e-3; 0: never)
+field_motion_tolerance: 2.0e-7  # m, refresh early once the beads' RMS misfit against the field's extrapolation exceeds it (0..1e-3; 0: never)
 field_charge_tolerance: 1.0e-4  # a bead's charge change is added to the field exactly once above this × mean |q| (0..1; 0: every change)
 field_split_beads: 2000       # beds of at least this many beads split the field into near and far parts (2..1e8)
 field_near_radius: 6.0e-3     # m, pairs beyond it are far only, within half of it near only (0..1; 0: no split)

@@ -92,7 +92,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bench.json"))
-    ap.add_argument("--cases", default="mechanics_95,mechanics_764,full_95,full_764,full_10000,snapshot_764")
+    ap.add_argument("--cases", default="mechanics_95,mechanics_764,mechanics_10000,full_95,full_764,full_10000,snapshot_764")
     args = ap.parse_args()
     if shutil.which("lmp") is None:
         sys.exit("bench: LAMMPS (lmp, Debian package lammps) is not installed")
@@ -118,10 +118,11 @@ def main():
             box = ["--set", f"box.inner_radius={box_radius(beads)}"]
             if big:
                 box += ["--set", "bed.settle_time_max=0.3"]
-            settled_bed_for_lammps(bed_mass, beads, work, box)
+            settled_bed_for_lammps(bed_mass, beads, work, box + ["--settled", os.path.join(work, f"settled_{beads}.ckpt")])
             ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
-            # every run of the case starts from one settled bed, settled once (10^4 beads take minutes)
-            ours_args += ["--settled", os.path.join(work, f"settled_{name}.ckpt")]
+            # every run of every case with these beads starts from one settled bed, settled once (10^4
+            # beads take minutes), which LAMMPS gets too
+            ours_args += ["--settled", os.path.join(work, f"settled_{beads}.ckpt")]
             ours, theirs, rtf, rss, errors = [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")

@@ -10,7 +10,7 @@ struct FieldSettings {
   // steps, and early once the beads' RMS misfit against its linear extrapolation exceeds
   // `motion_tolerance`
   int refresh_interval = 30;       // steps
-  double motion_tolerance = 1e-7;  // m; 0: never early
+  double motion_tolerance = 2e-7;  // m; 0: never early
   // a bead's charge change since the field last held it is added exactly once it exceeds this fraction
   // of the bed's mean |q| (0: every change at once)
   double charge_tolerance = 1e-4;
