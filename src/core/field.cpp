@@ -412,6 +412,10 @@ void FieldSolver::refresh_near(const Beads& b, std::uint64_t step) {
     h *= 1.5;
   }
   const int ncells = dims[0] * dims[1] * dims[2];
+  // room for the largest grid allowed above, taken once: later refreshes allocate nothing
+  const std::size_t most_cells = static_cast<std::size_t>(std::max(4.0 * double(n), 4096.0)) + 1;
+  cell_start_.reserve(most_cells);
+  cell_fill_.reserve(most_cells);
   cell_start_.assign(ncells + 1, 0);
   cell_of_.resize(n);
   sorted_.resize(n);

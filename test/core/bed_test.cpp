@@ -104,5 +104,19 @@ TEST(AllocationTest, VibratedBedStepsAllocateNothing) {
   EXPECT_GT(s.neighbours().builds(), builds) << "the measured stretch should include list rebuilds";
 }
 
+TEST(AllocationTest, ChargingBedStepsAllocateNothing) {
+  // the production field too: its refreshes, moved charges and (forced on this bed) near/far split
+  for (int split_beads : {100000000, 500}) {
+    DemSystem s = testing::settled_charging_bed_8g(split_beads);
+    s.run(20000);
+    const std::uint64_t refreshes = s.field().refreshes(), moved = s.field().moved_sources();
+    const long before = g_allocations.load();
+    s.run(30000);
+    EXPECT_EQ(g_allocations.load() - before, 0) << (s.field().split() ? "split" : "whole") << " field";
+    EXPECT_GT(s.field().refreshes(), refreshes);
+    EXPECT_GT(s.field().moved_sources(), moved) << "the measured stretch should add moved charges";
+  }
+}
+
 }  // namespace
 }  // namespace tribo

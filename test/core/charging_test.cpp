@@ -162,13 +162,7 @@ TEST(FieldTest, ProductionFieldMeetsTheErrorBoundWhileAFreshBedStartsCharging) {
   // velocities within a few steps; both with the whole field refreshed at once and with the field split
   // into near and far parts (as in large beds; here forced on the 8 g bed)
   for (int split_beads : {100000000, 500}) {
-    RigConfig c;
-    c.bed_mass = 8e-3;
-    c.settle_time_max = 0.3;
-    c.charging.enabled = true;
-    c.charging.field.split_beads = split_beads;
-    DemSystem s(c);
-    build_settled_bed(s, c);
+    DemSystem s = testing::settled_charging_bed_8g(split_beads);
     const double worst = worst_field_error(s, 80);  // 0.08 s: the first impacts
     EXPECT_GT(s.bead_charge(), 0.0);
     EXPECT_EQ(s.field().split(), split_beads < 764);

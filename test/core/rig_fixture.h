@@ -1,6 +1,7 @@
 // Small rigs for the law-by-law tests: the default configuration with what a test changes.
 #pragma once
 
+#include "core/bed.h"
 #include "core/config.h"
 #include "core/dem.h"
 
@@ -19,6 +20,16 @@ inline RigConfig bed_rig(double mass, double settle_time_max = 0.3, bool chargin
   c.settle_time_max = settle_time_max;
   c.charging.enabled = charging;
   return c;
+}
+
+// A settled, charging 8 g bed (764 beads); its field is split into near and far parts when
+// split_beads ≤ 764, as in large beds.
+inline DemSystem settled_charging_bed_8g(int split_beads) {
+  RigConfig c = bed_rig(8e-3, 0.3, true);
+  c.charging.field.split_beads = split_beads;
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  return s;
 }
 
 // Steps until `done()` or `max_time` s of sim time; returns whether done() became true.
