@@ -92,8 +92,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bench.json"))
-    ap.add_argument("--cases", default="mechanics_95,mechanics_764,mechanics_10000,full_95,full_764,full_10000,snapshot_764")
+    ap.add_argument("--cases", default=None,
+                    help="comma-separated; default: all, or without the 10^4-bead cases with --quick")
     args = ap.parse_args()
+    if args.cases is None:
+        # the 10^4-bead bed alone settles for minutes: --quick leaves it out unless asked for
+        args.cases = ",".join(["mechanics_95", "mechanics_764"] + ([] if args.quick else ["mechanics_10000"]) +
+                              ["full_95", "full_764"] + ([] if args.quick else ["full_10000"]) + ["snapshot_764"])
     if shutil.which("lmp") is None:
         sys.exit("bench: LAMMPS (lmp, Debian package lammps) is not installed")
     dt = 1e-6
