@@ -10,6 +10,7 @@ bead:                      # glass beads
 box:                       # polypropylene cup: plate, side wall, optional lid, all moving with the shaker
   inner_radius: 0.025      # m
   wall_height: 0.05        # m, for the fit check; the contact law treats the side wall as unbounded
+  side_wall_contact_radius: 0  # m, side wall curvature in its contact law: 0 flat (MODEL.md), < 0 concave (a cross-check probe)
   material:
     youngs_modulus: 1.3e9  # Pa
     poisson_ratio: 0.46

@@ -171,6 +171,7 @@ void read_rig(const YAML::Node& root, const std::string& file, RigConfig& c) {
     Section box = top.section("box");
     box.number("inner_radius", c.box_radius, open_lo(0, 1, "m"));
     box.number("wall_height", c.wall_height, open_lo(0, 2, "m"));
+    box.number("side_wall_contact_radius", c.side_wall_contact_radius, closed(-10, 0, "m"));
     read_material(box.section("material"), c.box_material);
     box.number("work_function", c.box_material.work_function, closed(0, 20, "eV"));
     Section lid = box.section("lid");
@@ -367,6 +368,9 @@ std::string envelope_violation(const ShakerEnvelope& e, double frequency, double
 std::string validate(const RigConfig& c) {
   std::ostringstream warnings;
   const double radius = c.bead_radius();
+  if (c.side_wall_contact_radius != 0 && -c.side_wall_contact_radius <= c.bead_diameter)
+    throw ConfigError(c.source + ": box.side_wall_contact_radius = " + fmt(c.side_wall_contact_radius) +
+                      " m is too tight for the beads; allowed: 0 (flat) or below -" + fmt(c.bead_diameter) + " m");
   if (c.bead_diameter >= c.box_radius)
     throw ConfigError(c.source + ": bead.diameter = " + fmt(c.bead_diameter) +
                       " m does not fit the box; allowed: < box.inner_radius = " + fmt(c.box_radius) + " m");

@@ -56,6 +56,9 @@ struct RigConfig {
   Material box_material{1.3e9, 0.46, 910, 4.90};
   double box_radius = 0.025;    // m, inner radius of the cylinder
   double wall_height = 0.05;    // m, height of the side wall above the plate (contact law: infinite)
+  // m, the side wall's radius of curvature in its contact law: 0 = flat (MODEL.md §1), < 0 concave.
+  // A probe for the cross-check: LAMMPS's zcylinder wall takes −2 × its radius.
+  double side_wall_contact_radius = 0;
   bool lid_enabled = false;
   double lid_height = 0.03;     // m, lid above the plate's mean position, moving with the box
   ContactPairProperties bead_bead{0.17, 0.91};

@@ -29,6 +29,7 @@ DemSystem::DemSystem(const RigConfig& c)
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;
   box_.lid_height = c.lid_height;
+  box_.side_contact_radius = c.side_wall_contact_radius;
   neighbours_.configure(c.bead_radius(), skin_, box_.radius);
   plate_ = shaker_.at(time_);
 }
@@ -252,8 +253,11 @@ void DemSystem::wall_forces() {
       const double rvx = vx[i] + (rwy * nz - rwz * ny);
       const double rvy = vy[i] + (rwz * nx - rwx * nz);
       const double rvz = vz[i] - vp + (rwx * ny - rwy * nx);
+      // a flat wall: R_eff = R_i; a curved side wall (a cross-check probe): R_i R_w / (R_i + R_w)
+      const double rw = w == kSideWall ? box_.side_contact_radius : 0.0;
+      const double radius_eff = rw == 0 ? ri : ri * rw / (ri + rw);
       const ContactForce f =
-          hertz_mindlin(overlap[w], nx, ny, nz, rvx, rvy, rvz, ri, m[i], bead_wall_, dt_,
+          hertz_mindlin(overlap[w], nx, ny, nz, rvx, rvy, rvz, radius_eff, m[i], bead_wall_, dt_,
                         wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
       const double area_before = area;
       area = M_PI * 2 * ri * overlap[w];

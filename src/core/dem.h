@@ -37,6 +37,7 @@ struct Box {
   double radius = 0.025;     // m, inner radius of the side wall
   bool lid_enabled = false;
   double lid_height = 0.03;  // m above the plate's mean position
+  double side_contact_radius = 0;  // m, the side wall's curvature in its contact law (0: flat)
 };
 
 // Per-bead state of the contact with each wall (a bead touches each wall at most once).

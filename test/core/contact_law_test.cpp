@@ -90,6 +90,32 @@ TEST(ContactDurationTest, HertzImpactLastsTheClassicalDuration) {
   EXPECT_NEAR(s.time() - start, expected, 0.01 * expected);
 }
 
+TEST(ContactDurationTest, SideWallImpactLastsTheDurationOfItsEffectiveRadius) {
+  // the side wall is flat in its contact law (R_eff = R, MODEL.md §1) unless given a curvature, as the
+  // cross-check's probe of LAMMPS's curved zcylinder does: then R_eff = R R_w / (R + R_w). A 4 mm
+  // concave radius makes R_eff 4/3 R, and the impact 5.6% shorter: well resolved at 1%.
+  for (double wall_radius : {0.0, -0.004}) {
+    RigConfig c = quiet_rig();
+    c.gravity = 0;
+    c.bead_box.restitution = 1.0;
+    c.time_step = 1e-8;
+    c.side_wall_contact_radius = wall_radius;
+    const double speed = 0.5, r = c.bead_radius();
+    DemSystem s(c);
+    s.add_bead(c.box_radius - r - 1e-9, 0, 0.01, r);
+    s.beads().vx[0] = speed;
+    double start = -1;
+    run_until(s, 0.01, [&] {
+      const bool touching = s.wall_slots().contact_area[kSideWall][0] > 0;
+      if (touching && start < 0) start = s.time();
+      return start >= 0 && !touching;
+    });
+    const double radius_eff = wall_radius == 0 ? r : r * wall_radius / (r + wall_radius);
+    const double expected = hertz_contact_duration(s.bead_wall(), radius_eff, c.bead_mass(), speed);
+    EXPECT_NEAR(s.time() - start, expected, 0.01 * expected) << "side wall radius " << wall_radius << " m";
+  }
+}
+
 TEST(TangentialForceTest, NeverExceedsCoulombLimit) {
   // random loading histories: |F_t| ≤ μ F_n after every call, and slip holds it at the limit
   Material glass{4.62e10, 0.24, 2500, 4.4};
