@@ -116,8 +116,9 @@ SettleReport build_settled_bed(DemSystem& system, const RigConfig& config,
   system.reset_charges(config.charging.initial_charge);
   ShakerDrive drive = config.drive;
   drive.t0 = 0;
-  system.shaker() = ShakerMotion();
-  system.shaker().apply(drive);
+  ShakerMotion motion;
+  motion.apply(drive);
+  system.set_shaker(motion);
   // the bed settled on the plate at rest (z = 0); it starts where the drive puts the plate at t = 0
   const double start = system.shaker().at(0).displacement;
   Beads& beads = system.beads();

@@ -51,6 +51,16 @@ void DemSystem::reset_contacts() {
   forces_current_ = false;
 }
 
+void DemSystem::apply_drive(const ShakerDrive& drive) {
+  shaker_.apply(drive);
+  plate_ = shaker_.at(time_);
+}
+
+void DemSystem::set_shaker(const ShakerMotion& motion) {
+  shaker_ = motion;
+  plate_ = shaker_.at(time_);
+}
+
 void DemSystem::set_time(double t) {
   time_ = t;
   plate_ = shaker_.at(time_);

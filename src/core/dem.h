@@ -62,12 +62,13 @@ class DemSystem {
 
   Beads& beads() { return beads_; }
   const Beads& beads() const { return beads_; }
-  // Changing the drive between steps is safe: the next step re-reads the plate.
-  ShakerMotion& shaker() {
-    forces_current_ = false;
-    return shaker_;
-  }
   const ShakerMotion& shaker() const { return shaker_; }
+  // A drive (ShakerMotion::apply) between steps. It acts from the next step on: the forces of this
+  // instant stay those of the drive before it, since computing them again at the same positions would
+  // advance every contact's tangential spring a second time.
+  void apply_drive(const ShakerDrive& drive);
+  // The whole motion replaced (bed building: the rest state, then the first drive), the same way.
+  void set_shaker(const ShakerMotion& motion);
   const Box& box() const { return box_; }
   const NeighbourList& neighbours() const { return neighbours_; }
   const WallSlots& wall_slots() const { return wall_slots_; }

@@ -269,7 +269,7 @@ class Simulator {
       d = system_->shaker().continued(now, d.enabled, d.frequency, d.amplitude, d.ramp_duration);
     }
     if (d.t0 < system_->shaker().latest().t0) return;  // older than the one in force
-    system_->shaker().apply(d);
+    system_->apply_drive(d);
   }
 
   bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -280,7 +280,7 @@ class Simulator {
     auto fresh = std::make_unique<DemSystem>(config_);
     build_settled_bed(*fresh, config_);
     for (const ShakerDrive& d : drives) {
-      if (d.t0 > 0) fresh->shaker().apply(d);
+      if (d.t0 > 0) fresh->apply_drive(d);
     }
     const double shift = fresh->shaker().at(now).displacement - fresh->shaker().at(0).displacement;
     for (double& z : fresh->beads().z) z += shift;

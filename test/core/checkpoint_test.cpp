@@ -18,7 +18,7 @@ TEST(CheckpointTest, RestoredRunContinuesBitForBit) {
   DemSystem original(c);
   build_settled_bed(original, c);
   original.run(20000);
-  original.shaker().apply(original.shaker().continued(original.time() + 0.002, true, 25, 1.2e-3, 0.01));
+  original.apply_drive(original.shaker().continued(original.time() + 0.002, true, 25, 1.2e-3, 0.01));
   original.run(1000);
   std::stringstream checkpoint;
   original.save(checkpoint);

@@ -1,8 +1,10 @@
-// MODEL.md §2–3: a single bead on the vibrating plate (the bouncing ball).
+// MODEL.md §2–3: a single bead on the vibrating plate (the bouncing ball), and a drive changed
+// between the steps of a vibrated bed.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "core/bed.h"
 #include "core/dem.h"
 #include "rig_fixture.h"
 
@@ -40,7 +42,7 @@ TEST(VibratedPlateTest, BelowGammaOneTheBeadNeverLeavesThePlate) {
   for (double gamma : {0.5, 0.9}) {
     const ShakerDrive d = drive_with_gamma(c, gamma, 20);
     DemSystem s = resting_bead(c, d.amplitude);
-    s.shaker().apply(d);
+    s.apply_drive(d);
     bool left = false;
     run_until(s, 0.2, [&] {  // four periods
       if (s.wall_slots().contact_area[kPlate][0] == 0) left = true;
@@ -56,7 +58,7 @@ TEST(VibratedPlateTest, AboveGammaOneTheBeadTakesOffWherePlateDeceleratesFasterT
   for (double gamma : {1.5, 2.41, 4.0}) {
     const ShakerDrive d = drive_with_gamma(c, gamma, frequency);
     DemSystem s = resting_bead(c, d.amplitude);
-    s.shaker().apply(d);
+    s.apply_drive(d);
     ASSERT_TRUE(run_until(s, period, [&] { return s.wall_slots().contact_area[kPlate][0] == 0; }))
         << "no take-off in the first period at Gamma = " << gamma;
     // first time the plate's downward acceleration exceeds g: sin θ = 1/Γ, θ = ωt − π/2
@@ -71,7 +73,7 @@ TEST(VibratedPlateTest, ApexNeverExceedsTheHighestPossibleBounce) {
   for (double gamma : {2.41, 4.0}) {
     const ShakerDrive d = drive_with_gamma(c, gamma, frequency);
     DemSystem s = resting_bead(c, d.amplitude);
-    s.shaker().apply(d);
+    s.apply_drive(d);
     const double e = c.bead_box.restitution, a = d.amplitude;
     // the bead leaves at most A above the mean plate, at most (1+e)/(1-e) A ω fast
     const double bound = a + a * a * omega * omega / (2 * c.gravity) * std::pow((1 + e) / (1 - e), 2);
@@ -121,6 +123,38 @@ TEST(EnergyTest, ElasticFrictionlessBeadsKeepTheirEnergy) {
   EXPECT_LT(worst, 1e-3);
   EXPECT_GT(checks, 1000);
   EXPECT_GT(s.neighbours().builds(), contacts) << "the beads should have moved and collided";
+}
+
+// A drive applied between steps acts from its t0 on and disturbs nothing before: the run of a
+// vibrated 8 g bed, its contacts loaded, is the same bit for bit up to t0 with or without it. (Forces
+// computed again at the same positions would advance every contact's tangential spring twice.)
+TEST(DriveChangeTest, ADriveForLaterLeavesTheRunUntilItsStartUnchanged) {
+  const RigConfig c = testing::bed_rig(8e-3, 0.3);
+  DemSystem unchanged(c), changed(c);
+  for (DemSystem* s : {&unchanged, &changed}) {
+    build_settled_bed(*s, c);
+    s->run(20000);  // 20 ms of vibration: beads in flight, on the plate, on each other
+  }
+  const double t0 = changed.time() + 0.005;
+  changed.apply_drive(changed.shaker().continued(t0, true, 25, 1.0e-3, 0));
+  int steps_before = 0;
+  while (changed.time() + 0.5 * c.time_step < t0) {
+    unchanged.step();
+    changed.step();
+    ++steps_before;
+  }
+  ASSERT_GT(steps_before, 4000);
+  const Beads& a = unchanged.beads();
+  const Beads& b = changed.beads();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]) << "bead " << i;
+    ASSERT_EQ(a.z[i], b.z[i]) << "bead " << i;
+    ASSERT_EQ(a.vz[i], b.vz[i]) << "bead " << i;
+    ASSERT_EQ(a.wx[i], b.wx[i]) << "bead " << i;
+  }
+  unchanged.run(2000);
+  changed.run(2000);
+  EXPECT_NE(unchanged.plate().displacement, changed.plate().displacement) << "the new drive acts after t0";
 }
 
 }  // namespace
