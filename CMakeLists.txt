@@ -81,7 +81,11 @@ add_executable(tribo_bench src/tools/tribo_bench.cpp)
 target_link_libraries(tribo_bench tribo_core)
 target_compile_definitions(tribo_bench PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-install(TARGETS tribo_run tribo_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(tribo_collide src/tools/tribo_collide.cpp)
+target_link_libraries(tribo_collide tribo_core)
+target_compile_definitions(tribo_collide PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+install(TARGETS tribo_run tribo_bench tribo_collide RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # --- tests: ctest runs them; scripts/test reports its status -------------------------------------
 option(TRIBO_TESTS "Build the test suite" ON)
@@ -100,8 +104,9 @@ if(TRIBO_TESTS)
   target_link_libraries(test_tools tribo_ros_io GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>"
                              TRIBO_SNAPSHOT_BIN="$<TARGET_FILE:tribo_snapshot>"
+                             TRIBO_COLLIDE_BIN="$<TARGET_FILE:tribo_collide>"
                              TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(test_tools tribo_run tribo_snapshot)
+  add_dependencies(test_tools tribo_run tribo_snapshot tribo_collide)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
   add_executable(test_render test/render/snapshot_test.cpp)
@@ -121,6 +126,10 @@ if(TRIBO_TESTS)
            COMMAND xvfb-run -a -s "-screen 0 1280x800x24" ${TRIBO_ENV} rostest tribo_rig rviz.test)
   set_tests_properties(rostest_rviz_screenshot PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
                        ENVIRONMENT "${TRIBO_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1")
+  # MODEL.md §2 is LAMMPS's granular law: the same collisions in both codes (scripts/collisions.py,
+  # LAMMPS with the reference input's model-matched contact lines from ../shared) agree to 1e-3
+  add_test(NAME peer_collisions COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
+  set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")
   # every launch file passes roslaunch's check (catkin registers each with ctest too)
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch/rig.launch)

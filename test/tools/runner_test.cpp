@@ -1,5 +1,6 @@
 // The headless runner's promises: the rig topics in the bag, the same seed gives the same bag, a
-// refused configuration exits non-zero with its message, and Ctrl-C leaves a readable bag.
+// refused configuration exits non-zero with its message, and Ctrl-C leaves a readable bag. Also the
+// snapshot tool's, and tribo_collide's (the per-collision comparison with LAMMPS).
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include <tribo_rig/BedCharge.h>
@@ -187,6 +189,59 @@ TEST(SnapshotToolTest, BagWithoutStatesOrTimeOutsideTheBagIsRefused) {
   EXPECT_EQ(run_binary(TRIBO_SNAPSHOT_BIN, "--bag " + dir + "/sim/run.bag --camera fisheye", &out), 2);
   EXPECT_NE(out.find("allowed: side, oblique, top"), std::string::npos) << out;
   EXPECT_TRUE(slurp(dir + "/x.png").empty());
+}
+
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+std::string lammps_data(const std::string& atoms, const std::string& velocities) {
+  return "test\n\n1 atoms\n1 atom types\n-0.03 0.03 xlo xhi\n-0.03 0.03 ylo yhi\n-0.005 0.06 zlo zhi\n\n"
+         "Atoms # sphere\n\n" + atoms + "\n\nVelocities\n\n" + velocities + "\n";
+}
+
+// A bead in free flight under gravity: velocity Verlet is exact for a constant force, so the state
+// tribo_collide prints after n steps is z0 + v t − g t²/2, v − g t (t = n dt), read from the data file.
+TEST(CollideToolTest, RunsTheDataFilesStateAndPrintsIt) {
+  const std::string dir = temp_dir("collide");
+  write_file(dir + "/flight.data", lammps_data("1 1 0.002 2500 0.001 -0.002 0.01", "1 0.1 0.2 0.3 5 6 7"));
+  std::string out;
+  ASSERT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--data " + dir + "/flight.data --steps 1000 --every 500 --set "
+                       "shaker.enabled=false", &out), 0) << out;
+  std::istringstream lines(out);
+  std::string line, last;
+  int rows = 0;
+  while (std::getline(lines, line)) { ++rows; last = line; }
+  EXPECT_EQ(rows, 3) << "steps 0, 500 and 1000";
+  std::istringstream row(last);
+  long step = 0, id = 0;
+  double s[9];
+  row >> step >> id;
+  for (double& v : s) row >> v;
+  ASSERT_TRUE(row) << last;
+  const double t = 1000 * 1e-6, g = 9.81;
+  EXPECT_EQ(step, 1000);
+  EXPECT_EQ(id, 1);
+  EXPECT_NEAR(s[0], 0.001 + 0.1 * t, 1e-15);
+  EXPECT_NEAR(s[1], -0.002 + 0.2 * t, 1e-15);
+  EXPECT_NEAR(s[2], 0.01 + 0.3 * t - 0.5 * g * t * t, 1e-15);
+  EXPECT_NEAR(s[5], 0.3 - g * t, 1e-12);
+  EXPECT_DOUBLE_EQ(s[6], 5);
+  EXPECT_DOUBLE_EQ(s[8], 7);
+}
+
+TEST(CollideToolTest, MalformedDataOrOtherBeadsAreRefusedWithTheLine) {
+  const std::string dir = temp_dir("collide_errors");
+  std::string out;
+  write_file(dir + "/short.data", lammps_data("1 1 0.002 2500 0.001 -0.002", "1 0 0 0 0 0 0"));
+  EXPECT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--data " + dir + "/short.data --steps 1", &out), 1);
+  EXPECT_NE(out.find("short.data:11: an Atoms line needs: id type diameter density x y z"), std::string::npos) << out;
+  write_file(dir + "/big.data", lammps_data("1 1 0.004 2500 0 0 0.01", "1 0 0 0 0 0 0"));
+  EXPECT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--data " + dir + "/big.data --steps 1", &out), 1);
+  EXPECT_NE(out.find("atom 1 has diameter 0.004 m"), std::string::npos) << out;
+  EXPECT_NE(out.find("allowed: the configuration's bead.diameter 0.002 m"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--data " + dir + "/none.data --steps 1", &out), 1);
+  EXPECT_NE(out.find("none.data: cannot be read"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--steps 1", &out), 2);
+  EXPECT_NE(out.find("--data and --steps (>= 0) are required"), std::string::npos) << out;
 }
 
 }  // namespace

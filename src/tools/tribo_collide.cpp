@@ -1,0 +1,167 @@
+// tribo_collide: a few beads from a given state, no settling: the per-collision comparison with
+// LAMMPS (scripts/collisions). The state comes in as a LAMMPS data file (atom_style sphere), so both
+// codes read the same file; the beads' states go out as "step id x y z vx vy vz wx wy wz" lines.
+// Rig frame and SI units throughout: z above the plate's mean position, m, m/s, rad/s.
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/dem.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: tribo_collide --data FILE --steps N [--every K] [--config rig.yaml] [--set KEY=VALUE]...\n"
+    "       tribo_collide --constants [--config rig.yaml] [--set KEY=VALUE]...\n"
+    "  --data FILE   beads as a LAMMPS data file (atom_style sphere; Atoms: id type diameter density x y z,\n"
+    "                Velocities: id vx vy vz wx wy wz), rig frame, SI units\n"
+    "  --steps N     steps of integration.time_step to run (the drive is the configuration's shaker)\n"
+    "  --every K     print every K steps as well as at the end (default: the end only)\n"
+    "  --constants   print the contact constants the configuration gives (E_eff, G_eff, alpha, mu) and exit\n";
+
+struct BeadState {
+  long id = 0;
+  double diameter = 0, density = 0;
+  double x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, wx = 0, wy = 0, wz = 0;
+};
+
+// The Atoms and Velocities sections of a LAMMPS data file; throws with the line that is wrong.
+std::vector<BeadState> read_lammps_data(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::vector<BeadState> beads;
+  std::string line, section;
+  int line_number = 0;
+  auto fail = [&](const std::string& why) {
+    throw std::runtime_error(path + ":" + std::to_string(line_number) + ": " + why);
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::string text = line.substr(0, line.find('#'));
+    std::istringstream words(text);
+    std::string first;
+    if (!(words >> first)) continue;
+    if (first == "Atoms" || first == "Velocities") { section = first; continue; }
+    if (std::isalpha(static_cast<unsigned char>(first[0]))) { section.clear(); continue; }
+    if (section.empty()) continue;  // the header's counts and box
+    std::istringstream row(text);
+    if (section == "Atoms") {
+      BeadState b;
+      long type = 0;
+      if (!(row >> b.id >> type >> b.diameter >> b.density >> b.x >> b.y >> b.z))
+        fail("an Atoms line needs: id type diameter density x y z");
+      if (b.id != static_cast<long>(beads.size()) + 1) fail("atom ids must run 1, 2, 3 … in order");
+      beads.push_back(b);
+    } else {
+      long id = 0;
+      double v[6];
+      if (!(row >> id >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5]))
+        fail("a Velocities line needs: id vx vy vz wx wy wz");
+      if (id < 1 || id > static_cast<long>(beads.size())) fail("a velocity for an atom that is not listed");
+      BeadState& b = beads[id - 1];
+      b.vx = v[0]; b.vy = v[1]; b.vz = v[2]; b.wx = v[3]; b.wy = v[4]; b.wz = v[5];
+    }
+  }
+  if (beads.empty()) throw std::runtime_error(path + ": no Atoms section with beads");
+  return beads;
+}
+
+void print_constants(const char* pair, const tribo::ContactConstants& c) {
+  std::printf("%s.youngs_eff %.17g\n%s.shear_eff %.17g\n%s.damping_alpha %.17g\n%s.friction %.17g\n", pair,
+              c.youngs_eff, pair, c.shear_eff, pair, c.damping_alpha, pair, c.friction);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml", data_file;
+  std::vector<tribo::Override> overrides;
+  long steps = -1, every = 0;
+  bool constants = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--constants") { constants = true; continue; }
+    if (a + 1 >= argc) {
+      std::fprintf(stderr, "tribo_collide: %s needs a value\n%s", arg.c_str(), kUsage);
+      return 2;
+    }
+    const std::string v = argv[++a];
+    if (arg == "--data") data_file = v;
+    else if (arg == "--config") rig_file = v;
+    else if (arg == "--steps") steps = std::atol(v.c_str());
+    else if (arg == "--every") every = std::atol(v.c_str());
+    else if (arg == "--set") {
+      const auto eq = v.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "tribo_collide: --set %s: expected KEY=VALUE\n", v.c_str());
+        return 2;
+      }
+      overrides.push_back({v.substr(0, eq), v.substr(eq + 1)});
+    } else {
+      std::fprintf(stderr, "tribo_collide: unknown option %s\n%s", arg.c_str(), kUsage);
+      return 2;
+    }
+  }
+  tribo::RigConfig config;
+  try {
+    config = tribo::load_config(rig_file, "", overrides);
+    config.charging.enabled = false;  // mechanics only: the peer has no charges
+  } catch (const tribo::ConfigError& e) {
+    std::fprintf(stderr, "tribo_collide: configuration refused: %s\n", e.what());
+    return 1;
+  }
+  tribo::DemSystem system(config);
+  if (constants) {
+    print_constants("bead_bead", system.bead_bead());
+    print_constants("bead_box", system.bead_wall());
+    return 0;
+  }
+  if (data_file.empty() || steps < 0 || every < 0) {
+    std::fprintf(stderr, "tribo_collide: --data and --steps (>= 0) are required; --every must be >= 0\n%s", kUsage);
+    return 2;
+  }
+  std::vector<BeadState> start;
+  try {
+    start = read_lammps_data(data_file);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "tribo_collide: %s\n", e.what());
+    return 1;
+  }
+  for (const BeadState& b : start) {
+    // one bead kind, the configuration's: a file with others would be a different experiment
+    if (std::abs(b.diameter - config.bead_diameter) > 1e-12 * config.bead_diameter ||
+        std::abs(b.density - config.bead_material.density) > 1e-9 * config.bead_material.density) {
+      std::fprintf(stderr,
+                   "tribo_collide: %s: atom %ld has diameter %g m, density %g kg/m^3; allowed: the "
+                   "configuration's bead.diameter %g m and bead.material.density %g kg/m^3\n",
+                   data_file.c_str(), b.id, b.diameter, b.density, config.bead_diameter,
+                   config.bead_material.density);
+      return 1;
+    }
+    system.add_bead(b.x, b.y, b.z, 0.5 * b.diameter);
+  }
+  tribo::Beads& beads = system.beads();
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    beads.vx[i] = start[i].vx; beads.vy[i] = start[i].vy; beads.vz[i] = start[i].vz;
+    beads.wx[i] = start[i].wx; beads.wy[i] = start[i].wy; beads.wz[i] = start[i].wz;
+  }
+  if (config.drive.enabled) system.apply_drive(config.drive);
+  for (long step = 0;; ++step) {
+    if ((every > 0 && step % every == 0) || step == steps) {
+      for (std::size_t i = 0; i < beads.size(); ++i)
+        std::printf("%ld %zu %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", step, i + 1, beads.x[i],
+                    beads.y[i], beads.z[i], beads.vx[i], beads.vy[i], beads.vz[i], beads.wx[i], beads.wy[i],
+                    beads.wz[i]);
+    }
+    if (step == steps) break;
+    system.step();
+  }
+  return 0;
+}
