@@ -1,10 +1,20 @@
 """Cross-check with the peer: the same settled bed (mechanics only) in LAMMPS and in our core, 2 s of
-vibration after 0.5 s of warm-up; the time-averaged mean and 95th-percentile bead-centre heights above
-the plate's mean position agree or not. Each code runs several independent beds (seeds); the error is
-the spread between them (block averages of one run underestimate it: the bed fluctuates slowly)."""
+vibration sampled after 2 s of warm-up; the time-averaged mean and 95th-percentile bead-centre heights
+above the plate's mean position agree or not. Each code runs several independent beds (seeds); the
+error is the spread between them (block averages of one run underestimate it: the bed fluctuates
+slowly). LAMMPS runs the reference input with MODEL.md's contact law (peer.py) unless told otherwise,
+and our side wall takes the curvature of LAMMPS's zcylinder (R_eff = 1.02 R), which LAMMPS cannot
+drop, unless --side-wall flat (MODEL.md's flat wall).
+
+Why 2 s of warm-up: a settled bed starts in lockstep, every bead bouncing like one ball on the plate,
+and that ball's motion is chaotic: a change of 1e-4 in e moves the 0.5-1.0 s mean height of the 1 g
+bed by 1-3 mm, in every seed alike (the seeds' small random velocities do not yet tell them apart).
+A sample that starts before the bed has forgotten that start compares two chaotic transients, not two
+beds. By 1.5 s the beds of both codes are in their steady state."""
 import argparse
 import math
 import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -13,6 +23,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench  # noqa: E402  (paths and the bed file maker)
+import peer  # noqa: E402  (the model-matched peer input)
 
 
 def p95(values):
@@ -82,31 +93,59 @@ def main():
     ap.add_argument("--quick", action="store_true", help="2 seeds and 0.5 s sampled instead of 4 and 2 s")
     ap.add_argument("--beads", default="95,764")
     ap.add_argument("--seeds", type=int, help="independent beds per code (default 4, --quick 2)")
-    ap.add_argument("--lammps-input", help="a variant of the reference input for LAMMPS (to probe a difference)")
+    ap.add_argument("--first-seed", type=int, default=1, help="bed.seed of the first bed (default 1)")
+    ap.add_argument("--peer", choices=("model", "reference"), default="model",
+                    help="LAMMPS with MODEL.md's contact law (peer.py, default) or the reference input as shipped")
+    ap.add_argument("--lammps-input", help="a variant of the reference input for LAMMPS (to probe a difference; "
+                    "overrides --peer)")
+    ap.add_argument("--warm", type=float, default=2.0, help="s of vibration before the sample (default 2)")
+    ap.add_argument("--side-wall", choices=("peer", "flat"), default="peer",
+                    help="our side wall's contact law: LAMMPS's zcylinder curvature (default) or MODEL.md's flat wall")
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (to probe a difference; repeatable)")
     args = ap.parse_args()
-    warm, sample = 0.5, (0.5 if args.quick else 2.0)
+    warm, sample = args.warm, (0.5 if args.quick else 2.0)
     seeds = args.seeds or (2 if args.quick else 4)
     if seeds < 2:
         sys.exit("crosscheck: --seeds must be at least 2 (the error is the spread between seeds)")
     dt, every = 1e-6, 1000
+    lammps_input = args.lammps_input
+    keep = tempfile.TemporaryDirectory()
+    if not lammps_input and args.peer == "model":
+        with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as f:
+            text = peer.model_matched_input(f.read(), peer.our_constants(bench.BIN))
+        lammps_input = os.path.join(keep.name, "vibrated_bed_model.in")
+        with open(lammps_input, "w") as f:
+            f.write(text)
+    ours_set = list(args.ours_set)
+    if args.side_wall == "peer":
+        # zcylinder's contact law takes the wall as a sphere of radius -2 r_c (fix_wall_gran.cpp): ours the same
+        with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as f:
+            cylinder_radius = float(re.search(r"zcylinder (\S+)", f.read()).group(1))
+        ours_set.append(f"box.side_wall_contact_radius={-2 * cylinder_radius!r}")
+    print(f"ours: {'side wall curved as LAMMPS zcylinder' if args.side_wall == 'peer' else 'flat side wall'}"
+          + (f", {' '.join(ours_set)}" if ours_set else ""))
+    peer_name = args.lammps_input or ("the reference input as shipped" if args.peer == "reference"
+                                      else "the reference input with MODEL.md's contact law (peer.py)")
+    print(f"LAMMPS: {peer_name}")
     print(f"{seeds} seeds per code, {sample} s sampled after {warm} s, heights above the plate's mean position")
     print("| beads | quantity | LAMMPS (mm) | tribo_rig (mm) | difference (mm) | 2 sigma (mm) | agree |")
     print("|---|---|---|---|---|---|---|")
     ok = True
     for beads in map(int, args.beads.split(",")):
         runs = {"lm": [], "lp": [], "om": [], "op": []}
-        for seed in range(1, seeds + 1):
+        for seed in range(args.first_seed, args.first_seed + seeds):
             with tempfile.TemporaryDirectory() as work:
                 bench.log(f"{beads} beads, seed {seed}: LAMMPS")
                 lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed,
-                                        args.lammps_input)
+                                        lammps_input)
                 bench.log(f"{beads} beads, seed {seed}: tribo_rig")
                 om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed,
-                                     [a for kv in args.ours_set for a in ("--set", kv)])
+                                     [a for kv in ours_set for a in ("--set", kv)])
             for key, series in (("lm", lm), ("lp", lp), ("om", om), ("op", op)):
                 runs[key].append(statistics.fmean(series))
+            bench.log(f"{beads} beads, seed {seed}: mean {1e3 * runs['lm'][-1]:.3f} / {1e3 * runs['om'][-1]:.3f} mm, "
+                      f"p95 {1e3 * runs['lp'][-1]:.3f} / {1e3 * runs['op'][-1]:.3f} mm (LAMMPS / ours)")
         for label, a, b in (("mean height", runs["lm"], runs["om"]), ("95th percentile", runs["lp"], runs["op"])):
             (ma, ea), (mb, eb) = seed_mean(a), seed_mean(b)
             sigma2 = 2 * math.hypot(ea, eb)
