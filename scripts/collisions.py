@@ -99,6 +99,7 @@ def lammps_final(work, peer_text, beads, steps, shaken, gravity):
     write_data(os.path.join(work, "collision.data"), beads, AMPLITUDE if shaken else 0.0)
     text = collision_input(peer_text, steps, shaken)
     if not gravity:
+        assert "fix gravity all gravity 9.81 vector 0 0 -1\n" in text, "the reference input's gravity line changed"
         text = text.replace("fix gravity all gravity 9.81 vector 0 0 -1\n", "")
     with open(os.path.join(work, "collision.in"), "w") as f:
         f.write(text)
