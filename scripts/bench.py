@@ -54,9 +54,14 @@ def box_radius(beads):
     return WIDE_RADIUS if beads > 2000 else 0.025
 
 
-def run_lammps(beads, warm_steps, timed_steps, workdir):
+def reference_input():
+    """The peer benchmark's LAMMPS input (../shared/reference/lammps/vibrated_bed.in), as text."""
     with open(os.path.join(LAMMPS_DIR, "vibrated_bed.in")) as src:
-        text = src.read()
+        return src.read()
+
+
+def run_lammps(beads, warm_steps, timed_steps, workdir):
+    text = reference_input()
     radius = box_radius(beads)
     if radius != 0.025:
         assert "zcylinder 0.025" in text, "the reference input's cylinder is no longer 0.025 m"

@@ -136,10 +136,7 @@ def main():
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (repeatable)")
     args = ap.parse_args()
-    with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as f:
-        reference = f.read()
-    peer_text = reference if args.peer == "reference" else \
-        peer.model_matched_input(reference, peer.our_constants(bench.BIN))
+    peer_text = peer.peer_input(args.peer, bench.reference_input(), bench.BIN)
     print(f"peer input: {'the reference as shipped' if args.peer == 'reference' else 'model-matched (peer.py)'}; "
           f"difference = max |dv|, R |dw| over the beads / impact speed; tolerance {args.tolerance:g}")
     print("| scenario | impact speed (m/s) | difference | within |")

@@ -14,7 +14,6 @@ beds. By 1.5 s the beds of both codes are in their steady state."""
 import argparse
 import math
 import os
-import re
 import shutil
 import statistics
 import subprocess
@@ -38,12 +37,11 @@ def p95(values):
 JITTER = 0.01
 
 
-def lammps_heights(beads, warm_steps, sample_steps, every, work, seed, lammps_input=None):
+def lammps_heights(beads, warm_steps, sample_steps, every, work, seed, peer_text):
     bench.settled_bed_for_lammps(beads * bench.BEAD_MASS, beads, work,
                                  ("--jitter", str(JITTER), "--set", f"bed.seed={seed}"))
-    # the reference input, but keeping the velocities of the data file
-    with open(lammps_input or os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as src:
-        text = src.read()
+    # the peer's input, but keeping the velocities of the data file
+    text = peer_text
     assert "velocity all set 0 0 0\n" in text, "the reference input no longer zeroes velocities"
     with open(os.path.join(work, "vibrated_bed.in"), "w") as dst:
         dst.write(text.replace("velocity all set 0 0 0\n", ""))
@@ -109,20 +107,15 @@ def main():
     if seeds < 2:
         sys.exit("crosscheck: --seeds must be at least 2 (the error is the spread between seeds)")
     dt, every = 1e-6, 1000
-    lammps_input = args.lammps_input
-    keep = tempfile.TemporaryDirectory()
-    if not lammps_input and args.peer == "model":
-        with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as f:
-            text = peer.model_matched_input(f.read(), peer.our_constants(bench.BIN))
-        lammps_input = os.path.join(keep.name, "vibrated_bed_model.in")
-        with open(lammps_input, "w") as f:
-            f.write(text)
+    reference = bench.reference_input()
+    if args.lammps_input:
+        with open(args.lammps_input) as f:
+            peer_text = f.read()
+    else:
+        peer_text = peer.peer_input(args.peer, reference, bench.BIN)
     ours_set = list(args.ours_set)
     if args.side_wall == "peer":
-        # zcylinder's contact law takes the wall as a sphere of radius -2 r_c (fix_wall_gran.cpp): ours the same
-        with open(os.path.join(bench.LAMMPS_DIR, "vibrated_bed.in")) as f:
-            cylinder_radius = float(re.search(r"zcylinder (\S+)", f.read()).group(1))
-        ours_set.append(f"box.side_wall_contact_radius={-2 * cylinder_radius!r}")
+        ours_set.append(f"box.side_wall_contact_radius={peer.side_wall_contact_radius(reference)!r}")
     print(f"ours: {'side wall curved as LAMMPS zcylinder' if args.side_wall == 'peer' else 'flat side wall'}"
           + (f", {' '.join(ours_set)}" if ours_set else ""))
     peer_name = args.lammps_input or ("the reference input as shipped" if args.peer == "reference"
@@ -138,7 +131,7 @@ def main():
             with tempfile.TemporaryDirectory() as work:
                 bench.log(f"{beads} beads, seed {seed}: LAMMPS")
                 lm, lp = lammps_heights(beads, int(warm / dt), int(sample / dt), every, work, seed,
-                                        lammps_input)
+                                        peer_text)
                 bench.log(f"{beads} beads, seed {seed}: tribo_rig")
                 om, op = our_heights(beads * bench.BEAD_MASS, warm, sample, work, seed,
                                      [a for kv in ours_set for a in ("--set", kv)])

@@ -57,6 +57,21 @@ def model_matched_lines(constants, wall_poisson):
     }
 
 
+def peer_input(kind, reference_text, bin_dir):
+    """The peer's input: the reference as shipped ("reference") or with MODEL.md's law ("model")."""
+    if kind == "reference":
+        return reference_text
+    return model_matched_input(reference_text, our_constants(bin_dir))
+
+
+def side_wall_contact_radius(reference_text):
+    """m: zcylinder's contact law takes the wall as a sphere of radius -2 r_c (fix_wall_gran.cpp)."""
+    found = re.search(r"zcylinder (\S+)", reference_text)
+    if not found:
+        raise ValueError("the reference input has no zcylinder side wall")
+    return -2 * float(found.group(1))
+
+
 PAIR = re.compile(r"^(pair_coeff \* \* hertz/material \S+) (\S+) (\S+) (tangential mindlin \S+ \S+ \S+ damping tsuji)\s*$",
                   re.M)
 WALL = re.compile(r"^(fix \S+ all wall/gran granular hertz/material) (\S+) (\S+) (\S+) tangential mindlin (\S+) (\S+) (\S+) "
