@@ -21,6 +21,8 @@ find_package(catkin REQUIRED COMPONENTS
   diagnostic_updater diagnostic_msgs message_generation)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# the tools' Python package, src/tribo_tools (setup.py), before the messages' Python package is made
+catkin_python_setup()
 
 add_message_files(FILES
   ParticleStates.msg ShakerDrive.msg ShakerState.msg BedCharge.msg ElectrometerReading.msg
@@ -87,6 +89,11 @@ target_compile_definitions(tribo_collide PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRE
 
 install(TARGETS tribo_run tribo_bench tribo_collide RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# --- the study's tools (Python on rosbag, numpy, scipy, matplotlib): analysis, sweeps, calibration ---
+# catkin_install_python also leaves a relay in build/devel/lib/tribo_rig, beside tribo_run
+catkin_install_python(PROGRAMS src/tools/tribo_analyze src/tools/tribo_sweep src/tools/tribo_calibrate
+                      DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # --- tests: ctest runs them; scripts/test reports its status -------------------------------------
 option(TRIBO_TESTS "Build the test suite" ON)
 if(TRIBO_TESTS)
@@ -130,6 +137,16 @@ if(TRIBO_TESTS)
   # LAMMPS with the reference input's model-matched contact lines from ../shared) agree to 1e-3
   add_test(NAME peer_collisions COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
   set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")
+  # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
+  set(TRIBO_STUDY_TESTS
+      analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.BadInputTest
+      sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest)
+  foreach(t ${TRIBO_STUDY_TESTS})
+    add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tools)
+    set_tests_properties(study_${t} PROPERTIES TIMEOUT 900
+                         ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
+  endforeach()
   # every launch file passes roslaunch's check (catkin registers each with ctest too)
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch/rig.launch)

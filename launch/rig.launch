@@ -33,9 +33,8 @@
            value="$(eval 'bed/charge' + (' bed/charge particles/states collisions/stats /clock' if arg('record') else '') + (' particles/states' if arg('snapshots') else ''))"/>
   </node>
   <node name="shaker" pkg="tribo_rig" type="shaker" output="screen"/>
-  <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen">
-    <param name="bed_mass" value="$(arg bed_mass)"/>
-  </node>
+  <!-- the electrometer divides by the bed mass that comes with bed/charge (~bed_mass: a weighed bed) -->
+  <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen"/>
 
   <node if="$(arg snapshots)" name="snapshot" pkg="tribo_rig" type="snapshot" output="screen">
     <param name="every" value="$(arg snapshot_every)"/>

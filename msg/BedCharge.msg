@@ -5,4 +5,4 @@ float64 plate_charge        # C
 float64 side_wall_charge    # C
 float64 lid_charge          # C
 uint32 bead_count           # number of beads
-float64 bed_mass            # kg, mass of the simulated beads
+float64 bed_mass            # kg, the bed's mass m_b (rig.yaml bed.mass, the beads weighed into the cup)

@@ -6,7 +6,8 @@ export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 export ROS_HOME="${ROS_HOME:-$TRIBO_ROOT/build/ros_home}"
 
 TRIBO_PACKAGES=(
-  build-essential cmake python3 python3-catkin-pkg python3-yaml catkin
+  build-essential cmake python3 python3-catkin-pkg python3-yaml python3-setuptools catkin
+  python3-numpy python3-scipy python3-matplotlib
   ros-core-dev libroscpp-dev librosbag-dev python3-rosbag libroslz4-dev
   ros-message-generation ros-message-runtime
   libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
@@ -15,6 +16,7 @@ TRIBO_PACKAGES=(
   python3-tf2-msgs python3-diagnostic-msgs python3-pil libpng-dev zlib1g-dev libfreetype-dev fonts-dejavu-core
   rviz xvfb xauth libgl1-mesa-dri libosmesa6-dev libgl-dev libx11-dev linux-perf python3-rospy
   libeigen3-dev libyaml-cpp-dev libgtest-dev lammps
+  munge slurmctld slurmd slurm-client
 )
 
 tribo_install() {

@@ -1,6 +1,7 @@
 // electrometer: the Faraday cup and electrometer (RIG.md). Reads the bed's charge from bed/charge as
 // the instrument would: resolution, range (over-range flag, clipped), noise, offset and drift (all zero
-// by default, so a default run reads the true charge), specific charge with the configured bed mass.
+// by default, so a default run reads the true charge), specific charge with the bed mass of bed/charge
+// (or ~bed_mass, when a user weighed the bed). A pour (electrometer/measure) is published as a reading too.
 // electrometer/reading at electrometer.rate in sim time; readings are invalid when no bed/charge has
 // arrived for electrometer.stale_after s. Health on /diagnostics.
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -31,10 +32,12 @@ class Electrometer {
  public:
   Electrometer(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_(nh, pnh) {
     std::vector<Override> overrides;
+    // ~bed_mass: a user who weighed a real bed sets it; else the mass comes with each bed/charge
+    weighed_ = pnh.hasParam("bed_mass");
     add_override(pnh, "bed_mass", "bed.mass", overrides);
     config_ = load_node_config(nh, kNode, overrides);
     e_ = config_.electrometer;
-    bed_mass_ = config_.bed_mass;  // the mass the user weighed into the cup
+    bed_mass_ = config_.bed_mass;
     rng_.seed(static_cast<unsigned>(config_.seed) + 29u);
     reading_pub_ = nh.advertise<tribo_rig::ElectrometerReading>("electrometer/reading", 100);
     charge_sub_ = nh.subscribe(kBedChargeTopic, 100, &Electrometer::on_charge, this);
@@ -48,6 +51,7 @@ class Electrometer {
  private:
   void on_charge(const tribo_rig::BedCharge& msg) {
     inputs_.push_back({msg.header.stamp.toSec(), msg.bead_charge});
+    if (!weighed_ && msg.bed_mass > 0) bed_mass_ = msg.bed_mass;
     emit_due();
   }
 
@@ -102,6 +106,7 @@ class Electrometer {
 
   bool on_measure(tribo_rig::Measure::Request&, tribo_rig::Measure::Response& res) {
     res.reading = read(now_);
+    reading_pub_.publish(res.reading);  // the pour is in the record (a bag of the lab protocol)
     ROS_INFO("%s: measured %.6g C (%.4f nC/g)%s", kNode, res.reading.charge, 1e6 * res.reading.specific_charge,
              res.reading.valid ? "" : " -- INVALID (no recent bed/charge)");
     return true;
@@ -140,6 +145,7 @@ class Electrometer {
   double true_charge_ = 0, last_input_ = 0, now_ = 0;
   double zero_correction_ = 0, zero_time_ = 0;
   bool have_input_ = false;
+  bool weighed_ = false;  // ~bed_mass given
   std::deque<std::pair<double, double>> inputs_;  // bed/charge not yet used: (stamp s, bead charge C)
   std::uint64_t next_reading_ = 0, overranges_ = 0;
   tribo_rig::ElectrometerReading last_reading_;

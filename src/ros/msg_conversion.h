@@ -28,7 +28,7 @@ void to_cloud(const Beads& beads, double t, sensor_msgs::PointCloud2& cloud);
 tribo_rig::ShakerState to_msg(const PlateState& plate, double t, double gravity);
 tribo_rig::ShakerDrive to_msg(const ShakerDrive& drive);
 ShakerDrive from_msg(const tribo_rig::ShakerDrive& msg);
-// The bed's charge and the wall accounts; bed_mass (kg) of the simulated beads.
+// The bed's charge and the wall accounts; bed_mass (kg): the bed's mass m_b.
 tribo_rig::BedCharge bed_charge_msg(const DemSystem& system, double bed_mass);
 tribo_rig::CollisionStats to_msg(const WindowStats& stats, double t);
 

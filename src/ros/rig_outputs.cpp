@@ -23,7 +23,7 @@ RigOutputs::RigOutputs(const RigConfig& c, const DemSystem& system)
       every_charge_(interval_steps(c.bed_charge_rate, c.time_step)),
       every_stats_(interval_steps(c.collision_stats_rate, c.time_step)),
       gravity_(c.gravity),
-      bed_mass_(system.beads().size() * c.bead_mass()),
+      bed_mass_(c.bed_mass),
       window_(c.collision_window, every_stats_ ? every_stats_ * c.time_step : c.collision_window) {}
 
 int RigOutputs::emit(std::uint64_t step, const DemSystem& system, OutputSink& sink) {

@@ -42,7 +42,9 @@ class RigOutputs {
   int emit(std::uint64_t step, const DemSystem& system, OutputSink& sink);
   // Start again at t = 0 (after a reset of the run).
   void restart() { window_.clear(); }
-  double bed_mass() const { return bed_mass_; }  // kg, of the simulated beads
+  // kg, the bed's mass m_b (bed.mass): what a lab weighs into the cup, the one mass every specific charge
+  // of a simulated run divides by (not N m_p of the round(m_b / m_p) beads, 0.995 g for 1 g)
+  double bed_mass() const { return bed_mass_; }
 
  private:
   std::uint64_t every_states_, every_shaker_, every_charge_, every_stats_;  // steps; 0 = never

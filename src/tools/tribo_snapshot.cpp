@@ -15,6 +15,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include <tribo_rig/BedCharge.h>
 #include <tribo_rig/ParticleStates.h>
 #include <tribo_rig/ShakerState.h>
 
@@ -86,9 +87,11 @@ int main(int argc, char** argv) {
   // the frames: every particles/states by sim time; the plate's displacement from shaker/state
   std::map<double, tribo_rig::ParticleStates::ConstPtr> frames;
   std::map<double, double> plate;
-  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"particles/states", "shaker/state"}))) {
+  double bed_mass = 0;  // kg, m_b from bed/charge; a bag without it: the beads' own mass
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"particles/states", "shaker/state", "bed/charge"}))) {
     if (auto s = m.instantiate<tribo_rig::ParticleStates>()) frames[s->header.stamp.toSec()] = s;
     else if (auto p = m.instantiate<tribo_rig::ShakerState>()) plate[p->header.stamp.toSec()] = p->displacement;
+    else if (auto c = m.instantiate<tribo_rig::BedCharge>()) bed_mass = c->bed_mass;
   }
   if (frames.empty()) {
     std::fprintf(stderr, "tribo_snapshot: %s has no particles/states (tribo_rig/ParticleStates) to draw; a bag of the "
@@ -130,9 +133,10 @@ int main(int argc, char** argv) {
       const auto it = frame_at(times[k]);
       const tribo_rig::ParticleStates& msg = *it->second;
       tribo::from_msg(msg, beads, 2500);
-      double bead_mass = 0;
-      for (std::size_t i = 0; i < beads.size(); ++i) bead_mass += beads.mass[i];
-      const tribo::SnapshotScene scene{it->first, plate_at(it->first), bead_mass};
+      double mass = bed_mass;
+      if (mass <= 0)
+        for (std::size_t i = 0; i < beads.size(); ++i) mass += beads.mass[i];
+      const tribo::SnapshotScene scene{it->first, plate_at(it->first), mass};
       if (bench > 0) {
         const auto start = std::chrono::steady_clock::now();
         for (int f = 0; f < int(bench); ++f) renderer.render(beads, scene);
