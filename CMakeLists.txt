@@ -91,7 +91,7 @@ install(TARGETS tribo_run tribo_bench tribo_collide RUNTIME DESTINATION ${CATKIN
 
 # --- the study's tools (Python on rosbag, numpy, scipy, matplotlib): analysis, sweeps, calibration ---
 # catkin_install_python also leaves a relay in build/devel/lib/tribo_rig, beside tribo_run
-catkin_install_python(PROGRAMS src/tools/tribo_analyze src/tools/tribo_sweep src/tools/tribo_calibrate
+catkin_install_python(PROGRAMS src/tools/tribo_analyze src/tools/tribo_sweep src/tools/tribo_calibrate src/nodes/pour
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # --- tests: ctest runs them; scripts/test reports its status -------------------------------------
@@ -140,13 +140,15 @@ if(TRIBO_TESTS)
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.BadInputTest
-      sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest)
+      sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tools)
     set_tests_properties(study_${t} PROPERTIES TIMEOUT 900
                          ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   endforeach()
+  # the pour protocol recorded with rig.launch (a master of its own, so one at a time like the rostests)
+  set_tests_properties(study_pour_test.PourRecordingTest PROPERTIES RUN_SERIAL TRUE)
   # every launch file passes roslaunch's check (catkin registers each with ctest too)
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch/rig.launch)

@@ -11,6 +11,8 @@
   <arg name="snapshots" default="false" doc="run the snapshot node (service snapshot/render)"/>
   <arg name="snapshot_every" default="0" doc="s of sim time between PNG snapshots; 0 = on request only"/>
   <arg name="snapshot_dir" default="$(optenv PWD /tmp)/snapshots" doc="where the snapshot node writes"/>
+  <arg name="pour_at" default="0" doc="s of sim time: stop the shaker then and pour into the Faraday cup (the lab protocol's t_v); 0 = no pour"/>
+  <arg name="pours" default="1" doc="electrometer/measure readings taken after a pour_at stop"/>
   <arg name="required" default="true" doc="end the launch when the simulator's run ends (tests: false)"/>
   <arg name="rig_file" default="$(find tribo_rig)/config/rig.yaml"/>
   <arg name="charging_file" default="$(find tribo_rig)/config/charging.yaml"/>
@@ -34,7 +36,16 @@
   </node>
   <node name="shaker" pkg="tribo_rig" type="shaker" output="screen"/>
   <!-- the electrometer divides by the bed mass that comes with bed/charge (~bed_mass: a weighed bed) -->
-  <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen"/>
+  <!-- with pour_at, it reads only the pours (as the lab's Faraday cup): no stream at electrometer.rate -->
+  <node name="electrometer" pkg="tribo_rig" type="electrometer" output="screen">
+    <param name="stream" value="$(eval float(arg('pour_at')) == 0)"/>
+  </node>
+
+  <!-- the lab protocol: at pour_at, shaker/stop, then electrometer/measure (each reading published, so recorded) -->
+  <node if="$(eval float(arg('pour_at')) > 0)" name="pour" pkg="tribo_rig" type="pour" output="screen">
+    <param name="at" value="$(arg pour_at)"/>
+    <param name="pours" value="$(arg pours)"/>
+  </node>
 
   <node if="$(arg snapshots)" name="snapshot" pkg="tribo_rig" type="snapshot" output="screen">
     <param name="every" value="$(arg snapshot_every)"/>

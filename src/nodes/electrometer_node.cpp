@@ -34,6 +34,9 @@ class Electrometer {
     std::vector<Override> overrides;
     // ~bed_mass: a user who weighed a real bed sets it; else the mass comes with each bed/charge
     weighed_ = pnh.hasParam("bed_mass");
+    // ~stream false: readings only at a pour (electrometer/measure), as in the lab protocol, where the
+    // beads are in the cup only once they are poured
+    pnh.param("stream", stream_, true);
     add_override(pnh, "bed_mass", "bed.mass", overrides);
     config_ = load_node_config(nh, kNode, overrides);
     e_ = config_.electrometer;
@@ -79,7 +82,7 @@ class Electrometer {
         have_input_ = true;
       }
       last_reading_ = read(t);
-      reading_pub_.publish(last_reading_);
+      if (stream_) reading_pub_.publish(last_reading_);
       ++next_reading_;
     }
   }
@@ -146,6 +149,7 @@ class Electrometer {
   double zero_correction_ = 0, zero_time_ = 0;
   bool have_input_ = false;
   bool weighed_ = false;  // ~bed_mass given
+  bool stream_ = true;    // publish at electrometer.rate (false: pours only)
   std::deque<std::pair<double, double>> inputs_;  // bed/charge not yet used: (stamp s, bead charge C)
   std::uint64_t next_reading_ = 0, overranges_ = 0;
   tribo_rig::ElectrometerReading last_reading_;

@@ -321,9 +321,10 @@ def _prepare(paths, protocol):
     each = [read_bags([p]) for p in paths]
     if protocol == "pours":
         return "pours", each
-    own_start = [find_shaking(d) is not None and find_shaking(d).how != "shaker/state: shaking from its first sample"
-                 for d in each]
-    if all(own_start):
+    # the pour protocol: every bag has its own experiment, the shaking starting and stopping in it
+    shakings = [find_shaking(d) for d in each]
+    if all(s is not None and s.stop is not None and s.how != "shaker/state: shaking from its first sample"
+           for s in shakings):
         return "pours", each
     # a resumed run: its bags continue each other
     return "continuous", [_join(each)]
@@ -527,7 +528,7 @@ def main(argv=None):
         prog="tribo_analyze",
         description="MODEL.md section 6 figures of one run from its bag(s), simulated or recorded: "
                     "analysis.yaml, CSV tables and PNG plots in --out. Several bags of one run (a resumed "
-                    "run) are joined in time order; several bags each with its own start of the shaking are "
+                    "run) are joined in time order; several bags each with its own start and stop of the shaking are "
                     "the pour protocol (one point Q(t_v) per bag).")
     parser.add_argument("bags", nargs="+", metavar="BAG")
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory (made; files replaced)")
@@ -535,7 +536,7 @@ def main(argv=None):
                                                          "(default: the package's config/rig.yaml)")
     parser.add_argument("--protocol", choices=("auto", "continuous", "pours"), default="auto",
                         help="continuous: one run (bags joined); pours: one vibration time per bag; auto: pours "
-                             "when every bag has its own start of the shaking")
+                             "when every bag has its own start and stop of the shaking")
     parser.add_argument("--start", type=float, metavar="T",
                         help="bag time (s) at which the shaking starts, if the bag cannot tell")
     parser.add_argument("--quiet", action="store_true")

@@ -3,9 +3,11 @@
 Stage 1, with K_r fixed: sweep the tunnelling distance delta_c; the initial rate falls as a power law
 of delta_c (MODEL.md: Q0dot ~ 1/delta_c); pick the delta_c that gives the target Q0dot. Stage 2, at
 that delta_c: sweep K_r; Q_inf falls as a power law of K_r; pick the K_r that gives the target Q_inf.
-Each stage is a tribo_sweep (resumable, local or Slurm) in DIR/rate and DIR/saturation. The fits use
-every run (points x seeds) as a point in log-log; the chosen value's 95% interval comes from the
-fit's covariance (delta method, Student t on the residual degrees of freedom).
+Each stage is a tribo_sweep (resumable, local or Slurm) in DIR/rate and DIR/saturation. The value is
+read off a power law in log-log through every run (seeds included) of the two swept values whose
+mean figures enclose the target (the whole sweep's power law is reported beside it: Q_inf against
+K_r bends as K_r -> 0); its 95% interval comes from that fit's covariance (delta method, Student t on
+the residual degrees of freedom).
 """
 import argparse
 import datetime
@@ -41,7 +43,18 @@ class Stage:
         if len(set(self.x)) < 2:
             raise UserError("%s: fewer than two swept values finished: cannot fit (failed runs: %s)" % (
                 name, ", ".join("%s %s" % (r["point"], r["reason"]) for r in self.failed) or "none"))
-        self.b, self.p, self.covariance, self.dof = fits.power_law(self.x, self.y)
+        # the global power law over the whole sweep, reported; the value is read off the local one through
+        # the two swept values whose mean figures enclose the target (the law bends near K_r -> 0)
+        self.global_b, self.global_p, _cov, _dof = fits.power_law(self.x, self.y)
+        values = sorted(set(self.x))
+        means = [float(np.mean(self.y[self.x == v])) for v in values]
+        self.local = None
+        for k in range(len(values) - 1):
+            if (means[k] - target) * (means[k + 1] - target) <= 0:
+                self.local = (values[k], values[k + 1])
+                break
+        use = np.ones(len(self.x), bool) if self.local is None else np.isin(self.x, self.local)
+        self.b, self.p, self.covariance, self.dof = fits.power_law(self.x[use], self.y[use])
         # x at which b x^p = target, and its interval by the delta method on (log b, p)
         log_x = (math.log(target) - math.log(self.b)) / self.p
         gradient = np.array([-1.0 / self.p, -log_x / self.p])
@@ -89,7 +102,11 @@ def report(out, stage_rate, stage_saturation, fixed_relaxation, args, command):
     for stage, unit, xname, fixed in ((stage_rate, "nC g⁻¹ s⁻¹", "δc (m)", "K_r = %g" % fixed_relaxation),
                                       (stage_saturation, "nC/g", "K_r", "δc = %.3g m" % stage_rate.value)):
         lines += ["## %s: %s against %s (%s fixed)" % (stage.name, stage.figure, xname, fixed), "",
-                  "Power law fitted to every run: %s = %.4g × x^%.4f (%d residual degrees of freedom)." % (
+                  "Power law over every run: %s = %.4g × x^%.4f. %s: %s = %.4g × x^%.4f (%d residual "
+                  "degrees of freedom)." % (
+                      stage.figure, stage.global_b, stage.global_p,
+                      "Through the two values that enclose the target, %.3g and %.3g (every seed)" % stage.local
+                      if stage.local else "The target is not enclosed; the value comes from the whole sweep",
                       stage.figure, stage.b, stage.p, stage.dof),
                   "Target %.4g %s → **%s = %.4g** (95%%: %s)%s." % (
                       stage.target, unit, xname, stage.value, _range(stage),
