@@ -139,7 +139,8 @@ if(TRIBO_TESTS)
   set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
-      analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.BadInputTest
+      analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest
+      analysis_test.BadInputTest
       sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}

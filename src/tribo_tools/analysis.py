@@ -503,7 +503,8 @@ def summary_lines(a):
             return "n/a"
         lo, hi = entry.get("ci95", [None, None])
         ci = "" if lo is None else " [%.4g, %.4g]" % (lo, hi)
-        return "%.4g%s %s" % (entry["value"], ci, entry["unit"])
+        flag = " (the fit did not converge)" if entry.get("converged") is False else ""
+        return "%.4g%s %s%s" % (entry["value"], ci, entry["unit"], flag)
     lines.append("Q_inf = %s, tau = %s, Q0dot = %s (from %s, %d points)" % (
         fmt(c.get("saturation")), fmt(c.get("time_constant")), fmt(c.get("initial_rate")), c.get("source"),
         c.get("points", 0)))

@@ -100,6 +100,19 @@ def saturation(t, q, weights=None):
                 None)
     half, scale, n_eff = _interval(values, covariance, residuals, 2)
     record = float(np.max(t))
+    steps = np.diff(np.unique(t))
+    reason = None
+    if values[1] < (steps.min() if len(steps) else 0):
+        reason = ("the time constant (%.3g s) is shorter than the sampling interval: the data hold no "
+                  "charging curve" % values[1])
+    elif values[1] > 20 * record:
+        reason = ("the time constant (%.3g s) is over 20 times the record (%.3g s): the data do not bend "
+                  "over; run longer" % (values[1], record))
+    elif not half[1] > 0:
+        reason = "the fit is degenerate (a zero-width interval for the time constant)"
+    if reason:
+        return (Fit(values[0], converged=False, reason=reason), Fit(values[1], converged=False, reason=reason),
+                None)
     q_fit = Fit(values[0], values[0] - half[0], values[0] + half[0], n_eff=round(n_eff, 1))
     tau_fit = Fit(values[1], values[1] - half[1], values[1] + half[1], n_eff=round(n_eff, 1))
     if values[1] > record:

@@ -180,6 +180,43 @@ class SimulatedBagTest(unittest.TestCase):
         self.assertAlmostEqual(summary["specific_charge_final"] * NC, final, delta=1e-5 * abs(final))
 
 
+class JoinAndFailureTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="join_test_")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_the_bags_of_a_resumed_run_join_in_time_order(self):
+        whole = os.path.join(self.dir, "whole.bag")
+        write_instrument_bag(whole, Q_INF, TAU, 0.2e-6, 40.0, np.random.default_rng(8))
+        first, second = os.path.join(self.dir, "first.bag"), os.path.join(self.dir, "second.bag")
+        with rosbag.Bag(whole) as src, rosbag.Bag(first, "w") as a, rosbag.Bag(second, "w") as b:
+            for topic, msg, t in src.read_messages():
+                (a if t.to_sec() < WALL_CLOCK_START + 15.0 else b).write(topic, msg, t)
+        analyse(os.path.join(self.dir, "whole"), whole)
+        analyse(os.path.join(self.dir, "joined"), second, first)  # given out of order
+        whole_a = load_yaml(os.path.join(self.dir, "whole", "analysis.yaml"))
+        joined = load_yaml(os.path.join(self.dir, "joined", "analysis.yaml"))
+        self.assertEqual(joined["protocol"], "continuous")
+        for figure in ("saturation", "time_constant", "initial_rate"):
+            self.assertEqual(joined["specific_charge"][figure], whole_a["specific_charge"][figure])
+        self.assertEqual(joined["shaker"], whole_a["shaker"])
+
+    def test_a_fit_that_does_not_converge_is_reported_and_the_data_written(self):
+        flat = os.path.join(self.dir, "flat.bag")
+        write_instrument_bag(flat, 0.0, TAU, 0.2e-6, 20.0, np.random.default_rng(4))  # no charging at all
+        out = os.path.join(self.dir, "flat")
+        analyse(out, flat)
+        c = load_yaml(os.path.join(out, "analysis.yaml"))["specific_charge"]
+        for figure in ("saturation", "time_constant"):
+            self.assertIs(c[figure].get("converged"), False, c[figure])
+            self.assertIn("no charging curve", c[figure]["reason"])
+            self.assertEqual(c[figure]["ci95"], [None, None])
+        with open(os.path.join(out, "specific_charge.csv")) as f:
+            self.assertEqual(len(list(csv.reader(f))), 1 + 201)
+
+
 class BadInputTest(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="bad_input_test_")
