@@ -1,8 +1,9 @@
+# calibrated: tunnelling_distance 1.76e-07 m, relaxation_fraction 2.88e-08 by `tribo_calibrate --out runs/calibration --delta-c 1.25e-7,1.5e-7,2e-7,2.5e-7 --relaxation 2.5e-8,5e-8,1e-7,2e-7,4e-7 --fixed-relaxation 6e-7 --seeds 2 --rate-duration 10 --saturation-duration 60 --write` on 2026-12-15 (/work/main/runs/calibration/calibration.md)
 # Charge exchange at contacts (MODEL.md §5) and the field (§4), as calibrated (MODEL.md §7). Every key is
 # checked on load. `--set charging.KEY=VALUE` on the tools overrides one.
 enabled: true
-tunnelling_distance: 2.0e-7   # m, δc (0 < δc <= 1e-4)
-relaxation_fraction: 6.0e-7   # K_r, fraction of the charge difference relaxed per 1 µs (0..1)
+tunnelling_distance: 1.76e-07   # m, δc (0 < δc <= 1e-4)
+relaxation_fraction: 2.88e-08   # K_r, fraction of the charge difference relaxed per 1 µs (0..1)
 initial_charge: 0             # C per bead at t = 0 (|q0| <= 1e-9)
 work_function_bead: 4.40      # eV, glass
 work_function_box: 4.90       # eV, polypropylene

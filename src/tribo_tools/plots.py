@@ -119,6 +119,7 @@ def against_parameter(directory, name, label, points, figures):
     """figures: [(key, axis label, scale)]; points: [{'x': x, key: (value, lo, hi)}]."""
     fig, axes = plt.subplots(len(figures), 1, figsize=(6.5, 2.1 * len(figures)), sharex=True)
     axes = np.atleast_1d(axes)
+    points = sorted(points, key=lambda p: p["x"])
     x = np.array([p["x"] for p in points], float)
     for axis, (key, ylabel, scale) in zip(axes, figures):
         v = np.array([np.nan if p.get(key) is None or p[key][0] is None else p[key][0] for p in points], float)

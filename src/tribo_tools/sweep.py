@@ -146,13 +146,35 @@ def write_status(run_dir, **fields):
     os.replace(path + ".tmp", path)
 
 
+def _digest(path):
+    import hashlib
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
 def prepare(spec, layout):
-    """Makes DIR and its sweep.yaml; a DIR that holds another sweep is refused."""
+    """Makes DIR and its sweep.yaml; a DIR that holds another sweep is refused. The configuration files'
+    digests are kept beside it: a file edited since the sweep began is said (its finished runs used the
+    old contents), not refused, since calibrating rewrites the charging file its own stages name."""
+    for path in (spec.rig_file, spec.charging_file):
+        if not os.path.isfile(path):
+            raise UserError("no configuration file %s" % path)
     os.makedirs(layout.runs, exist_ok=True)
     document = spec.as_dict()
+    digests = {path: _digest(path) for path in (spec.rig_file, spec.charging_file)}
+    digest_file = os.path.join(layout.out, "config_digests.yaml")
     if os.path.isfile(layout.spec):
         with open(layout.spec) as f:
             old = yaml.safe_load(f)
+        try:
+            with open(digest_file) as f:
+                before = yaml.safe_load(f) or {}
+        except OSError:
+            before = {}
+        for path, digest in digests.items():
+            if before.get(path) not in (None, digest):
+                print("[tribo_sweep] note: %s has changed since this sweep began; its finished runs used the "
+                      "earlier contents (give a new --out to run them all with the new one)" % path, file=sys.stderr)
         if old != yaml.safe_load(yaml.safe_dump(document)):
             raise UserError("%s holds another sweep (its sweep.yaml differs from this command's points, seeds, "
                             "duration or files); give another --out, or the same options to resume it" % layout.out)
@@ -161,6 +183,8 @@ def prepare(spec, layout):
             f.write("# tribo_sweep: what this directory's runs are (the points' ids name runs/<id>_s<seed>)\n")
             yaml.safe_dump(document, f, sort_keys=False)
         os.replace(layout.spec + ".tmp", layout.spec)
+        with open(digest_file, "w") as f:
+            yaml.safe_dump(digests, f)
 
 
 def load_spec(layout):
