@@ -58,7 +58,7 @@ add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(tribo_run src/tools/tribo_run.cpp)
 target_link_libraries(tribo_run tribo_ros_io)
 
-# --- the nodes (RIG.md): thin shells over the core and the shared outputs --------------------------
+# --- the nodes (docs/rig.md): thin shells over the core and the shared outputs --------------------------
 add_library(tribo_node_config src/nodes/node_config.cpp)
 target_link_libraries(tribo_node_config tribo_ros_io)
 foreach(node simulator shaker electrometer)
@@ -133,15 +133,16 @@ if(TRIBO_TESTS)
            COMMAND xvfb-run -a -s "-screen 0 1280x800x24" ${TRIBO_ENV} rostest tribo_rig rviz.test)
   set_tests_properties(rostest_rviz_screenshot PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
                        ENVIRONMENT "${TRIBO_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1")
-  # MODEL.md §2 is LAMMPS's granular law: the same collisions in both codes (scripts/collisions.py,
-  # LAMMPS with the reference input's model-matched contact lines from ../shared) agree to 1e-3
+  # docs/model.md §2 is LAMMPS's granular law: the same collisions in both codes (scripts/collisions.py,
+  # LAMMPS with scripts/lammps/vibrated_bed.in's contact lines rewritten to that law) agree to 1e-3
   add_test(NAME peer_collisions COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
   set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest
       analysis_test.BadInputTest
-      sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest)
+      sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest
+      standalone_test.StandaloneTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tools)

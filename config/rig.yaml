@@ -1,4 +1,4 @@
-# The rig (MODEL.md §1–3, RIG.md). SI units throughout; every key is checked on load, and an unknown
+# The rig (docs/model.md §1–3, docs/rig.md). SI units throughout; every key is checked on load, and an unknown
 # key, a wrong type or an out-of-range value stops the program with a message naming it.
 bead:                      # glass beads
   diameter: 2.0e-3         # m
@@ -10,7 +10,7 @@ bead:                      # glass beads
 box:                       # polypropylene cup: plate, side wall, optional lid, all moving with the shaker
   inner_radius: 0.025      # m
   wall_height: 0.05        # m, for the fit check; the contact law treats the side wall as unbounded
-  side_wall_contact_radius: 0  # m, side wall curvature in its contact law: 0 flat (MODEL.md), < 0 concave (a cross-check probe)
+  side_wall_contact_radius: 0  # m, side wall curvature in its contact law: 0 flat (docs/model.md), < 0 concave (a cross-check probe)
   material:
     youngs_modulus: 1.3e9  # Pa
     poisson_ratio: 0.46
@@ -38,13 +38,13 @@ shaker:                    # the drive from t = 0
   amplitude: 1.5e-3        # m  (Γ = Aω²/g ≈ 2.41)
   phase: 0                 # rad
   ramp_duration: 0         # s
-  envelope:                # mini-shaker hardware limits (RIG.md)
+  envelope:                # mini-shaker hardware limits (docs/rig.md)
     max_amplitude: 3.0e-3  # m
     min_frequency: 1       # Hz
     max_frequency: 200     # Hz
     max_relative_acceleration: 10
   sensor_noise: 0          # m, standard deviation of the laser sensor's displacement reading
-electrometer:              # Faraday cup + electrometer (RIG.md); all errors zero: reads the true charge
+electrometer:              # Faraday cup + electrometer (docs/rig.md); all errors zero: reads the true charge
   rate: 10                 # Hz of sim time, electrometer/reading
   range: 2.0e-6            # C, full scale; beyond it the reading is flagged over-range
   resolution: 0            # C, readings are multiples of it (0: exact)

@@ -1,5 +1,5 @@
 <launch>
-  <!-- Plays a bag (simulated or recorded from the instruments) with its clock into rviz (RIG.md). -->
+  <!-- Plays a bag (simulated or recorded from the instruments) with its clock into rviz (docs/rig.md). -->
   <arg name="bag" doc="bag file to play"/>
   <arg name="rate" default="1" doc="playback speed factor"/>
   <arg name="rviz" default="true" doc="open rviz with config/tribo_rig.rviz"/>

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The virtual rig (RIG.md): simulator + shaker + electrometer in sim time; optionally rosbag record of
+  <!-- The virtual rig (docs/rig.md): simulator + shaker + electrometer in sim time; optionally rosbag record of
        the rig topics and rviz. The simulator is required: the launch ends when its run of `duration` does. -->
   <arg name="bed_mass" default="0.001" doc="kg, bed mass (1 g = 95 beads of 2 mm glass), at most 1 kg"/>
   <arg name="duration" default="20" doc="s of sim time vibrated after settling"/>

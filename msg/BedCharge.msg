@@ -1,4 +1,4 @@
-# Charge of the bed and of each wall's account (RIG.md, MODEL.md §5); their sum is zero.
+# Charge of the bed and of each wall's account (docs/rig.md, docs/model.md §5); their sum is zero.
 Header header               # stamp: sim time
 float64 bead_charge         # C, sum of the bead charges
 float64 plate_charge        # C

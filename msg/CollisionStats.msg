@@ -1,4 +1,4 @@
-# Collision bookkeeping over a moving window, per contact type (RIG.md, MODEL.md §6).
+# Collision bookkeeping over a moving window, per contact type (docs/rig.md, docs/model.md §6).
 Header header                      # stamp: sim time at the end of the window
 float64 window                     # s, window length
 ContactTypeStats bead_bead

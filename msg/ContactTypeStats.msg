@@ -1,4 +1,4 @@
-# Collisions of one contact type over a window (MODEL.md §6). A collision is one contiguous overlap episode.
+# Collisions of one contact type over a window (docs/model.md §6). A collision is one contiguous overlap episode.
 uint32 count                   # collisions that began in the window
 float64 rate                   # 1/s, count / window
 float64 mean_impact_speed      # m/s, mean normal approach speed at first contact

@@ -1,4 +1,4 @@
-# One reading of the Faraday cup and electrometer (RIG.md).
+# One reading of the Faraday cup and electrometer (docs/rig.md).
 Header header              # stamp: sim time of the reading
 float64 charge             # C, as the instrument reads it (resolution, noise, offset, drift applied)
 float64 specific_charge    # C/kg (1 nC/g = 1e-6 C/kg)

@@ -1,4 +1,4 @@
-# States of all beads of the simulated bed at one instant (RIG.md).
+# States of all beads of the simulated bed at one instant (docs/rig.md).
 Header header                              # stamp: sim time; frame_id: rig (plate's mean position, z up)
 float64[] radius                           # m
 geometry_msgs/Point[] position             # m, bead centres in the rig frame

@@ -1,4 +1,4 @@
-# The drive the shaker applies from sim time header.stamp (= t0) on, phase-continuously (RIG.md).
+# The drive the shaker applies from sim time header.stamp (= t0) on, phase-continuously (docs/rig.md).
 Header header            # stamp: t0, sim time the drive takes effect
 bool enabled             # false: the amplitude ramps to zero and the plate rests
 float64 frequency        # Hz

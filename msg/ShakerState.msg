@@ -1,4 +1,4 @@
-# The laser displacement sensor on the plate (RIG.md).
+# The laser displacement sensor on the plate (docs/rig.md).
 Header header                   # stamp: sim time of the sample
 float64 displacement            # m, plate position about its mean
 float64 velocity                # m/s

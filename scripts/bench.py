@@ -4,7 +4,7 @@ Each case runs ours and LAMMPS alternately, several times, and reports medians; 
 per particle-step / LAMMPS's (mechanics only, one core), measured in the same run on the same settled bed.
 mechanics_N: our mechanics alone, one thread. full_N: our full physics (charging, the production field on
 two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-step direct sum, timed on a
-short stretch), field_rms_error (the worst of 20 instants against the direct sum, MODEL.md §4) and
+short stretch), field_rms_error (the worst of 20 instants against the direct sum, docs/model.md §4) and
 fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
 """
@@ -20,8 +20,8 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "build", "devel", "lib", "tribo_rig")
-SHARED = os.environ.get("TRIBO_SHARED", os.path.join(ROOT, "..", "shared"))
-LAMMPS_DIR = os.path.join(SHARED, "reference", "lammps")
+# the project's own LAMMPS input for the same bed; TRIBO_LAMMPS_INPUT runs another one instead
+LAMMPS_INPUT = os.environ.get("TRIBO_LAMMPS_INPUT", os.path.join(ROOT, "scripts", "lammps", "vibrated_bed.in"))
 BEAD_MASS = 2500 * 4.0 / 3.0 * 3.141592653589793 * 1e-3 ** 3  # kg
 
 
@@ -55,8 +55,8 @@ def box_radius(beads):
 
 
 def reference_input():
-    """The peer benchmark's LAMMPS input (../shared/reference/lammps/vibrated_bed.in), as text."""
-    with open(os.path.join(LAMMPS_DIR, "vibrated_bed.in")) as src:
+    """The peer benchmark's LAMMPS input (scripts/lammps/vibrated_bed.in, or TRIBO_LAMMPS_INPUT), as text."""
+    with open(LAMMPS_INPUT) as src:
         return src.read()
 
 

@@ -6,7 +6,7 @@ static walls or on the shaken box, or a bead resting on the shaken plate. The di
 largest |v_LAMMPS - v_ours| and R |w_LAMMPS - w_ours| over the beads, relative to the scenario's
 impact speed. With the model-matched peer input (peer.py; the default) the two codes compute the same
 law, and every difference must stay under --tolerance (1e-3). With --peer reference the shipped input
-is run as it is, to show how far its law is from MODEL.md's. Exits 1 if any scenario is over.
+is run as it is, to show how far its law is from docs/model.md's. Exits 1 if any scenario is over.
 """
 import argparse
 import math
@@ -131,7 +131,7 @@ def ours_final(work, beads, steps, shaken, gravity, sets):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--peer", choices=("model", "reference"), default="model",
-                    help="LAMMPS with MODEL.md's law (peer.py, default) or the reference input as shipped")
+                    help="LAMMPS with docs/model.md's law (peer.py, default) or the reference input as shipped")
     ap.add_argument("--tolerance", type=float, default=1e-3, help="largest allowed relative difference")
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (repeatable)")

@@ -2,9 +2,9 @@
 vibration sampled after 2 s of warm-up; the time-averaged mean and 95th-percentile bead-centre heights
 above the plate's mean position agree or not. Each code runs several independent beds (seeds); the
 error is the spread between them (block averages of one run underestimate it: the bed fluctuates
-slowly). LAMMPS runs the reference input with MODEL.md's contact law (peer.py) unless told otherwise,
+slowly). LAMMPS runs the reference input with docs/model.md's contact law (peer.py) unless told otherwise,
 and our side wall takes the curvature of LAMMPS's zcylinder (R_eff = 1.02 R), which LAMMPS cannot
-drop, unless --side-wall flat (MODEL.md's flat wall).
+drop, unless --side-wall flat (docs/model.md's flat wall).
 
 Why 2 s of warm-up: a settled bed starts in lockstep, every bead bouncing like one ball on the plate,
 and that ball's motion is chaotic: a change of 1e-4 in e moves the 0.5-1.0 s mean height of the 1 g
@@ -93,12 +93,12 @@ def main():
     ap.add_argument("--seeds", type=int, help="independent beds per code (default 4, --quick 2)")
     ap.add_argument("--first-seed", type=int, default=1, help="bed.seed of the first bed (default 1)")
     ap.add_argument("--peer", choices=("model", "reference"), default="model",
-                    help="LAMMPS with MODEL.md's contact law (peer.py, default) or the reference input as shipped")
+                    help="LAMMPS with docs/model.md's contact law (peer.py, default) or the reference input as shipped")
     ap.add_argument("--lammps-input", help="a variant of the reference input for LAMMPS (to probe a difference; "
                     "overrides --peer)")
     ap.add_argument("--warm", type=float, default=2.0, help="s of vibration before the sample (default 2)")
     ap.add_argument("--side-wall", choices=("peer", "flat"), default="peer",
-                    help="our side wall's contact law: LAMMPS's zcylinder curvature (default) or MODEL.md's flat wall")
+                    help="our side wall's contact law: LAMMPS's zcylinder curvature (default) or docs/model.md's flat wall")
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (to probe a difference; repeatable)")
     args = ap.parse_args()
@@ -119,7 +119,7 @@ def main():
     print(f"ours: {'side wall curved as LAMMPS zcylinder' if args.side_wall == 'peer' else 'flat side wall'}"
           + (f", {' '.join(ours_set)}" if ours_set else ""))
     peer_name = args.lammps_input or ("the reference input as shipped" if args.peer == "reference"
-                                      else "the reference input with MODEL.md's contact law (peer.py)")
+                                      else "the reference input with docs/model.md's contact law (peer.py)")
     print(f"LAMMPS: {peer_name}")
     print(f"{seeds} seeds per code, {sample} s sampled after {warm} s, heights above the plate's mean position")
     print("| beads | quantity | LAMMPS (mm) | tribo_rig (mm) | difference (mm) | 2 sigma (mm) | agree |")

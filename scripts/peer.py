@@ -1,19 +1,19 @@
-"""The peer's input with MODEL.md's contact law: the reference LAMMPS input, its three contact lines
+"""The peer's input with docs/model.md's contact law: the reference LAMMPS input, its three contact lines
 (bead-bead, plate, side wall) rewritten so that Debian 12's LAMMPS (29 Sep 2021) computes the same
 forces as our core, collision by collision (scripts/collisions checks that to 1e-3).
 
-The reference input, as shipped, differs from MODEL.md §2 in four ways on this LAMMPS version:
+The reference input, as shipped, differs from docs/model.md §2 in four ways on this LAMMPS version:
 - no `limit_damping`: the damped normal force turns attractive as the bodies part, and the friction
-  limit is mu |F_n| through that tail too; MODEL.md clamps F_n >= 0. A sliding impact then takes
-  about 5% more friction impulse than MODEL.md's law gives.
-- Tsuji's alpha without the sqrt(2) of MODEL.md (and without the clamp): the e' it is given is not the
+  limit is mu |F_n| through that tail too; docs/model.md clamps F_n >= 0. A sliding impact then takes
+  about 5% more friction impulse than docs/model.md's law gives.
+- Tsuji's alpha without the sqrt(2) of docs/model.md (and without the clamp): the e' it is given is not the
   e a collision produces. Here e' is chosen so that LAMMPS's alpha(e') equals the alpha our core uses
   for the configured e (which includes the clamp).
 - fix wall/gran's hertz/material forms the wall's stiffness as E/(2(1-nu)) of the wall's own values
   (fix_wall_gran.cpp), not the glass-PP E_eff; E below is chosen so that this equals our E_eff.
 - fix wall/gran's Mindlin stiffness with NULL is not the glass-PP G_eff; the explicit coefficient
   below is k_t / a = 8 G_eff.
-The side wall stays LAMMPS's `zcylinder`, whose contact law is curved (R_eff = 1.02 R; MODEL.md's
+The side wall stays LAMMPS's `zcylinder`, whose contact law is curved (R_eff = 1.02 R; docs/model.md's
 wall is flat): that changes the contact's duration, not its outcome (collisions.py measures it).
 """
 import os
@@ -58,7 +58,7 @@ def model_matched_lines(constants, wall_poisson):
 
 
 def peer_input(kind, reference_text, bin_dir):
-    """The peer's input: the reference as shipped ("reference") or with MODEL.md's law ("model")."""
+    """The peer's input: the reference as shipped ("reference") or with docs/model.md's law ("model")."""
     if kind == "reference":
         return reference_text
     return model_matched_input(reference_text, our_constants(bin_dir))
@@ -79,7 +79,7 @@ WALL = re.compile(r"^(fix \S+ all wall/gran granular hertz/material) (\S+) (\S+)
 
 
 def model_matched_input(reference_text, constants):
-    """The reference input with MODEL.md's law; raises if its contact lines are not the expected three."""
+    """The reference input with docs/model.md's law; raises if its contact lines are not the expected three."""
     if len(PAIR.findall(reference_text)) != 1 or len(WALL.findall(reference_text)) != 2:
         raise ValueError("the reference input no longer has one pair_coeff hertz/material line and two "
                          "fix wall/gran granular lines of the expected form")

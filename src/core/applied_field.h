@@ -1,4 +1,4 @@
-// Fields not of the beads (MODEL.md §4, optional, off by default): the field of the charge on the plate,
+// Fields not of the beads (docs/model.md §4, optional, off by default): the field of the charge on the plate,
 // taken as a uniform disc of the box's radius at the plate's position, and an external uniform field.
 #pragma once
 

@@ -110,7 +110,7 @@ SettleReport build_settled_bed(DemSystem& system, const RigConfig& config,
                                const std::function<void(double)>& progress) {
   place_beads(system, config);
   const bool charging = system.charging_enabled();
-  system.set_charging(false);  // charges start at q0 when shaking starts (MODEL.md §8)
+  system.set_charging(false);  // charges start at q0 when shaking starts (docs/model.md §8)
   const SettleReport report = settle(system, config, progress);
   system.set_charging(charging);
   system.reset_charges(config.charging.initial_charge);

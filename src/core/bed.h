@@ -1,4 +1,4 @@
-// Bed generation and settling (MODEL.md §8): beads placed at random without overlap in the cylinder
+// Bed generation and settling (docs/model.md §8): beads placed at random without overlap in the cylinder
 // (seeded), then left to fall and settle with the shaker off.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Charge exchange at a contact (MODEL.md §5): transfer while the contact area grows, relaxation while
+// Charge exchange at a contact (docs/model.md §5): transfer while the contact area grows, relaxation while
 // it shrinks. Pure functions of one contact and one step; DemSystem applies them.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Collision bookkeeping over a moving window (MODEL.md §6): per contact type, the collisions that began
+// Collision bookkeeping over a moving window (docs/model.md §6): per contact type, the collisions that began
 // in the last `window` seconds, their mean normal impact speed and the mean charge moved per collision.
 #pragma once
 

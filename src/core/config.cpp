@@ -399,7 +399,7 @@ std::string validate(const RigConfig& c) {
   const double steps = shortest_contact_duration(c) / c.time_step;
   if (steps < 10)
     warnings << "warning: the stiffest contact lasts " << fmt(steps) << " steps at "
-             << c.max_impact_speed << " m/s (MODEL.md asks for 10; a smaller integration.time_step resolves it)\n";
+             << c.max_impact_speed << " m/s (docs/model.md asks for 10; a smaller integration.time_step resolves it)\n";
   if (c.drive.enabled) {
     const std::string why = envelope_violation(c.envelope, c.drive.frequency, c.drive.amplitude, c.gravity);
     if (!why.empty())

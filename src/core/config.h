@@ -20,25 +20,25 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct ShakerEnvelope {  // what the hardware can do (RIG.md, mini-shaker defaults)
+struct ShakerEnvelope {  // what the hardware can do (docs/rig.md, mini-shaker defaults)
   double max_amplitude = 3e-3;            // m
   double min_frequency = 1;               // Hz
   double max_frequency = 200;             // Hz
   double max_relative_acceleration = 10;  // Γ = Aω²/g
 };
 
-struct ChargingConfig {  // MODEL.md §5
+struct ChargingConfig {  // docs/model.md §5
   bool enabled = false;  // mechanics only unless a charging file (config/charging.yaml) turns it on
   double tunnelling_distance = 2e-7;  // δc, m
   double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
   double initial_charge = 0;          // q0 per bead, C
   FieldSettings field;                // how the field is computed (reference or production path)
-  // Optional fields (MODEL.md §4), off by default; both act on beads and at contacts.
+  // Optional fields (docs/model.md §4), off by default; both act on beads and at contacts.
   bool plate_field = false;                      // field of the plate's charge as a uniform disc
   std::array<double, 3> external_field{0, 0, 0};  // V/m, uniform
 };
 
-// The virtual Faraday cup + electrometer (RIG.md): what the instrument adds to the true charge.
+// The virtual Faraday cup + electrometer (docs/rig.md): what the instrument adds to the true charge.
 struct ElectrometerConfig {
   double rate = 10;              // Hz of sim time, electrometer/reading
   double range = 2e-6;           // C, full scale; |reading| above it is over-range
@@ -50,13 +50,13 @@ struct ElectrometerConfig {
 };
 
 struct RigConfig {
-  // MODEL.md §1
+  // docs/model.md §1
   double bead_diameter = 2e-3;  // m
   Material bead_material{4.62e10, 0.24, 2500, 4.40};
   Material box_material{1.3e9, 0.46, 910, 4.90};
   double box_radius = 0.025;    // m, inner radius of the cylinder
   double wall_height = 0.05;    // m, height of the side wall above the plate (contact law: infinite)
-  // m, the side wall's radius of curvature in its contact law: 0 = flat (MODEL.md §1), < 0 concave.
+  // m, the side wall's radius of curvature in its contact law: 0 = flat (docs/model.md §1), < 0 concave.
   // A probe for the cross-check: LAMMPS's zcylinder wall takes −2 × its radius.
   double side_wall_contact_radius = 0;
   bool lid_enabled = false;
@@ -65,18 +65,18 @@ struct RigConfig {
   ContactPairProperties bead_box{0.23, 0.60};
   double gravity = 9.81;        // m/s^2, along −z
 
-  // MODEL.md §2
+  // docs/model.md §2
   double time_step = 1e-6;         // s
   double neighbour_skin = 5e-4;    // m, Verlet-list skin
   double max_impact_speed = 0.5;   // m/s, largest impact speed expected, for the time-step check
 
-  // MODEL.md §8
+  // docs/model.md §8
   double bed_mass = 1e-3;             // kg
   std::uint64_t seed = 1;
   double settle_time_max = 2.0;       // s, give up settling after this
   double settle_speed = 2e-3;         // m/s, settled when the RMS bead speed is below this
 
-  // MODEL.md §3, RIG.md
+  // docs/model.md §3, docs/rig.md
   ShakerDrive drive;                  // the drive from t = 0
   ShakerEnvelope envelope;
   double sensor_noise = 0;            // m, standard deviation of the laser sensor's displacement noise
@@ -90,7 +90,7 @@ struct RigConfig {
   double shaker_state_rate = 1000;
   double bed_charge_rate = 100;
   double collision_stats_rate = 10;
-  double collision_window = 3.0;      // s, moving window of collisions/stats (MODEL.md §6)
+  double collision_window = 3.0;      // s, moving window of collisions/stats (docs/model.md §6)
   double tf_rate = 100;               // Hz: rig → plate transform (nodes only)
   bool compress_lz4 = false;
   double duration = 20;               // s of vibration after settling

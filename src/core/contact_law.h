@@ -1,4 +1,4 @@
-// Hertz–Mindlin contact with Tsuji damping (MODEL.md §2): the same law as LAMMPS
+// Hertz–Mindlin contact with Tsuji damping (docs/model.md §2): the same law as LAMMPS
 // `pair_style granular hertz/material … tangential mindlin … damping tsuji`.
 #pragma once
 
@@ -18,7 +18,7 @@ struct ContactPairProperties {
   double restitution = 0;  // normal restitution e
 };
 
-// Tsuji's restitution → damping prefactor map, with the √2 that MODEL.md §2 fixes.
+// Tsuji's restitution → damping prefactor map, with the √2 that docs/model.md §2 fixes.
 inline double tsuji_alpha(double restitution) {
   // The polynomial fit leaves 4e-4 at e = 1; an elastic contact must have no damping at all.
   if (restitution >= 1.0) return 0.0;
@@ -41,7 +41,7 @@ struct ContactConstants {
 // depends on α alone, not on speed, size or stiffness.
 double restitution_for_damping(double alpha);
 
-// The α that gives restitution e under the clamped law above. Tsuji's polynomial (MODEL.md §2) gives
+// The α that gives restitution e under the clamped law above. Tsuji's polynomial (docs/model.md §2) gives
 // it only when the damped force may turn attractive: with F_n ≥ 0, its α(0.6) rebounds at 0.633.
 // Solving the scaled impact instead makes the configured e the one a collision produces.
 double damping_for_restitution(double restitution);

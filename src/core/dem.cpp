@@ -191,7 +191,7 @@ void DemSystem::pair_forces() {
     const double mass_eff = m[i] * m[j] / (m[i] + m[j]);
     const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass_eff,
                                          bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
-    // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (MODEL.md §5)
+    // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (docs/model.md §5)
     area[k] = M_PI * 2 * radius_eff * overlap;
     if (area_before == 0) {
       ++collisions_.count[kBeadBead];

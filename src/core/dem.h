@@ -1,4 +1,4 @@
-// The vibrated bed's mechanics (MODEL.md §1–3): beads, walls moving with the shaker, Hertz–Mindlin
+// The vibrated bed's mechanics (docs/model.md §1–3): beads, walls moving with the shaker, Hertz–Mindlin
 // contacts, velocity Verlet. No ROS here.
 #pragma once
 
@@ -20,7 +20,7 @@ namespace tribo {
 
 enum Wall : int { kPlate = 0, kSideWall = 1, kLid = 2, kWallCount = 3 };
 
-// Contact types of the collision bookkeeping (MODEL.md §6): bead–bead, then one per wall.
+// Contact types of the collision bookkeeping (docs/model.md §6): bead–bead, then one per wall.
 enum ContactType : int { kBeadBead = 0, kBeadPlate = 1, kBeadSideWall = 2, kBeadLid = 3, kContactTypes = 4 };
 
 // Cumulative since the start (windows are differences of two snapshots). A collision is one
@@ -80,7 +80,7 @@ class DemSystem {
   double gravity() const { return gravity_; }
   PlateState plate() const { return plate_; }
 
-  // Charging (MODEL.md §5) and the field (§4)
+  // Charging (docs/model.md §5) and the field (§4)
   bool charging_enabled() const { return charging_; }
   const double* wall_charge() const { return wall_charge_; }  // C, plate, side wall, lid accounts
   void set_charging(bool on) { charging_ = on; forces_current_ = false; }

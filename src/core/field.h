@@ -1,4 +1,4 @@
-// The electrostatic field of the bead charges (MODEL.md §4): point charges, all pairs, no cut-off.
+// The electrostatic field of the bead charges (docs/model.md §4): point charges, all pairs, no cut-off.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +16,7 @@ void direct_field(const Beads& beads, double* ex, double* ey, double* ez, std::s
 void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
 
 // The same sum in single precision (16 lanes), for the production path's refreshes: its rounding
-// (about 1e-6 of |E|) is far below MODEL.md's 1e-3 bound, and it runs twice as fast. Positions and
+// (about 1e-6 of |E|) is far below docs/model.md's 1e-3 bound, and it runs twice as fast. Positions and
 // charges come in as float arrays of n beads; E goes out in double.
 void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
                          double* ey, double* ez, std::size_t first, std::size_t last);

@@ -1,4 +1,4 @@
-// How the production field is computed (MODEL.md §4): the knobs of FieldSolver, read from charging.yaml.
+// How the production field is computed (docs/model.md §4): the knobs of FieldSolver, read from charging.yaml.
 #pragma once
 
 namespace tribo {

@@ -1,4 +1,4 @@
-// Shaker kinematics (MODEL.md §3): z_p(t) = A(t) sin(θ(t)), θ(t) = θ0 + 2πν (t − t0), with drives that
+// Shaker kinematics (docs/model.md §3): z_p(t) = A(t) sin(θ(t)), θ(t) = θ0 + 2πν (t − t0), with drives that
 // take effect at their t0, phase-continuously, and an optional linear amplitude ramp.
 #pragma once
 
@@ -6,7 +6,7 @@
 
 namespace tribo {
 
-// "From sim time t0 on: enabled, ν, A, phase at t0, amplitude ramp" (RIG.md, shaker/drive).
+// "From sim time t0 on: enabled, ν, A, phase at t0, amplitude ramp" (docs/rig.md, shaker/drive).
 struct ShakerDrive {
   double t0 = 0;             // s, sim time the drive takes effect
   bool enabled = true;

@@ -1,4 +1,4 @@
-// electrometer: the Faraday cup and electrometer (RIG.md). Reads the bed's charge from bed/charge as
+// electrometer: the Faraday cup and electrometer (docs/rig.md). Reads the bed's charge from bed/charge as
 // the instrument would: resolution, range (over-range flag, clipped), noise, offset and drift (all zero
 // by default, so a default run reads the true charge), specific charge with the bed mass of bed/charge
 // (or ~bed_mass, when a user weighed the bed). A pour (electrometer/measure) is published as a reading too.

@@ -1,4 +1,4 @@
-// shaker: signal generator + amplifier + shaker + laser sensor (RIG.md). Owns the motion law: publishes
+// shaker: signal generator + amplifier + shaker + laser sensor (docs/rig.md). Owns the motion law: publishes
 // shaker/drive (latched) whenever it changes, and shaker/state (the laser sensor) at output.shaker_state_rate
 // in sim time; refuses a command outside the envelope, or with NaN, negative or zero values, with the
 // reason, leaving the drive as it was. Health on /diagnostics.

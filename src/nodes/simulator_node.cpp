@@ -1,4 +1,4 @@
-// simulator: the bed itself (RIG.md). Owns sim time: builds and settles the bed, vibrates it as
+// simulator: the bed itself (docs/rig.md). Owns sim time: builds and settles the bed, vibrates it as
 // shaker/drive says, and publishes /clock, particles/states, particles/cloud, bed/charge,
 // collisions/stats, rig/markers and the rig → plate transform. A thin shell over the core and the
 // same RigOutputs the headless runner writes to bags.

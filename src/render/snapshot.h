@@ -1,4 +1,4 @@
-// Off-screen snapshots of the bed (RIG.md): beads as lit, shaded spheres coloured by charge on a
+// Off-screen snapshots of the bed (docs/rig.md): beads as lit, shaded spheres coloured by charge on a
 // diverging map centred on zero, the cylinder's outline and the plate, a colour bar in nC, and the sim
 // time and bed mass written on the image. OSMesa (software GL): no display, no GPU. No ROS here.
 #pragma once

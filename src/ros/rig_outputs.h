@@ -16,7 +16,7 @@
 
 namespace tribo {
 
-// Topic names (relative, RIG.md)
+// Topic names (relative, docs/rig.md)
 extern const char* const kParticleStatesTopic;  // "particles/states"
 extern const char* const kShakerStateTopic;     // "shaker/state"
 extern const char* const kBedChargeTopic;       // "bed/charge"

@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   const double refreshes_per_step = double(system.field().refreshes() - refreshes_before) / double(steps);
   const double moved_per_step = double(system.field().moved_sources() - moved_before) / double(steps);
   const double near_per_step = double(system.field().near_refreshes() - near_before) / double(steps);
-  // the production field against the direct sum at the same instant (MODEL.md §4), worst snapshot. The
+  // the production field against the direct sum at the same instant (docs/model.md §4), worst snapshot. The
   // step computes the field before its charge exchange, so the direct sum takes the charges from before
   // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
   double field_error = -1;         // RMS over the beads of |ΔE_i|/|E_i|

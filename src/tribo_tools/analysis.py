@@ -1,4 +1,4 @@
-"""tribo_analyze: the MODEL.md section 6 figures of a run from its bags, simulated or recorded.
+"""tribo_analyze: the docs/model.md section 6 figures of a run from its bags, simulated or recorded.
 
 t = 0 is when the shaking starts, found in the bag (shaker/drive, else shaker/state), never assumed
 to be the first stamp's 0. The specific charge comes from electrometer/reading where there is one (as
@@ -19,7 +19,7 @@ from tribo_tools import UserError, fits
 from tribo_tools.bags import CONTACT_TYPES, read_bags
 from tribo_tools.rig import NC_PER_G, RigValues
 
-INITIAL_SEGMENT_MAX = 5.0  # s: Q0dot from t <= min(5 s, tau/4) (MODEL.md section 6)
+INITIAL_SEGMENT_MAX = 5.0  # s: Q0dot from t <= min(5 s, tau/4) (docs/model.md section 6)
 CONTACT_LABELS = {"bead_bead": "bead-bead", "bead_plate": "bead-plate", "bead_side_wall": "bead-side wall",
                   "bead_lid": "bead-lid"}
 
@@ -127,7 +127,7 @@ def fit_charging(a, t, q, pours=None):
     c["initial_rate"] = rate.as_dict("nC g^-1 s^-1", NC_PER_G)
     q_max = a.rig.max_specific_charge
     c["max_specific_charge"] = {"value": q_max * NC_PER_G, "unit": "nC/g",
-                                "note": "Q_max, MODEL.md section 6, from rig.yaml's bead"}
+                                "note": "Q_max, docs/model.md section 6, from rig.yaml's bead"}
     if q_inf.value is not None:
         ratio = fits.Fit(q_inf.value / q_max, None if q_inf.lo is None else q_inf.lo / q_max,
                          None if q_inf.hi is None else q_inf.hi / q_max, q_inf.converged, q_inf.reason)
@@ -472,7 +472,7 @@ def write_outputs(a, out_dir):
         document["notes"] = a.notes
         document["files"] = sorted(list(a.tables) + written)
         with open(os.path.join(staging, "analysis.yaml"), "w") as f:
-            f.write("# tribo_analyze: MODEL.md section 6 figures (unit beside each; ci95 = 95% confidence "
+            f.write("# tribo_analyze: docs/model.md section 6 figures (unit beside each; ci95 = 95% confidence "
                     "interval)\n")
             yaml.safe_dump(_plain(document), f, sort_keys=False, default_flow_style=None, width=110)
         os.makedirs(out_dir, exist_ok=True)
@@ -527,7 +527,7 @@ def summary_lines(a):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="tribo_analyze",
-        description="MODEL.md section 6 figures of one run from its bag(s), simulated or recorded: "
+        description="docs/model.md section 6 figures of one run from its bag(s), simulated or recorded: "
                     "analysis.yaml, CSV tables and PNG plots in --out. Several bags of one run (a resumed "
                     "run) are joined in time order; several bags each with its own start and stop of the shaking are "
                     "the pour protocol (one point Q(t_v) per bag).")

@@ -1,4 +1,4 @@
-"""Reading rig bags (RIG.md topics), simulated or recorded from real instruments, into time series.
+"""Reading rig bags (docs/rig.md topics), simulated or recorded from real instruments, into time series.
 
 Stamps are taken as they are (sim time from the simulator, wall-clock time from a real rig): nothing
 here assumes they start at 0. Several bags are joined in time order. A bag that was not closed (a run
@@ -26,7 +26,7 @@ CONTACT_TYPES = ("bead_bead", "bead_plate", "bead_side_wall", "bead_lid")
 
 
 def _topic_key(topic):
-    """'/rig1/bed/charge' -> 'bed/charge': topics are relative (RIG.md), so a namespaced rig's bag
+    """'/rig1/bed/charge' -> 'bed/charge': topics are relative (docs/rig.md), so a namespaced rig's bag
     reads the same. Returns None for a topic the tools do not use."""
     name = topic.lstrip("/")
     for key in TOPICS:

@@ -1,7 +1,7 @@
-"""tribo_calibrate: MODEL.md section 7 in one command.
+"""tribo_calibrate: docs/model.md section 7 in one command.
 
 Stage 1, with K_r fixed: sweep the tunnelling distance delta_c; the initial rate falls as a power law
-of delta_c (MODEL.md: Q0dot ~ 1/delta_c); pick the delta_c that gives the target Q0dot. Stage 2, at
+of delta_c (docs/model.md: Q0dot ~ 1/delta_c); pick the delta_c that gives the target Q0dot. Stage 2, at
 that delta_c: sweep K_r; Q_inf falls as a power law of K_r; pick the K_r that gives the target Q_inf.
 Each stage is a tribo_sweep (resumable, local or Slurm) in DIR/rate and DIR/saturation. The value is
 read off a power law in log-log through every run (seeds included) of the two swept values whose
@@ -25,7 +25,7 @@ from tribo_tools.sweep import Spec, add_engine_options, execute, parse_list, slu
 
 DELTA_C_KEY = "charging.tunnelling_distance"
 RELAXATION_KEY = "charging.relaxation_fraction"
-TARGET_RATE = 0.75  # nC g^-1 s^-1, the experiment's Q0dot (MODEL.md section 7)
+TARGET_RATE = 0.75  # nC g^-1 s^-1, the experiment's Q0dot (docs/model.md section 7)
 TARGET_SATURATION = 21.4  # nC/g, the experiment's Q_inf
 
 
@@ -95,7 +95,7 @@ def write_charging(path, delta_c, relaxation, note):
 
 def report(out, stage_rate, stage_saturation, fixed_relaxation, args, command):
     from tribo_tools import plots
-    lines = ["# Calibration (MODEL.md section 7)", "",
+    lines = ["# Calibration (docs/model.md section 7)", "",
              "Command: `%s`  " % command,
              "Date: %s  " % datetime.date.today().isoformat(),
              "Bed: %g kg, seeds %d per point." % (args.bed_mass, args.seeds), ""]
@@ -175,7 +175,7 @@ def _read_relaxation(charging_file):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="tribo_calibrate",
-        description="MODEL.md section 7: the delta_c sweep (K_r fixed) to the target initial rate, then the "
+        description="docs/model.md section 7: the delta_c sweep (K_r fixed) to the target initial rate, then the "
                     "K_r sweep at that delta_c to the target saturation; fits, plots and calibration.md in "
                     "--out; --write puts the result in the charging file. Resumable, like tribo_sweep.")
     parser.add_argument("--out", required=True, metavar="DIR")
@@ -256,8 +256,9 @@ def main(argv=None):
             if not (rate.bracketed and saturation.bracketed):
                 raise UserError("not written: a chosen value lies outside its swept range (see above)")
             write_charging(charging_file, delta_c, relaxation, "tunnelling_distance %.3g m, relaxation_fraction %.3g "
-                           "by `%s` on %s (%s)" % (delta_c, relaxation, command, datetime.date.today().isoformat(),
-                                                   os.path.join(os.path.abspath(args.out), "calibration.md")))
+                           "by `%s` on %s (report: %s)" % (delta_c, relaxation, command,
+                                                            datetime.date.today().isoformat(),
+                                                            os.path.join(args.out, "calibration.md")))
             print("[tribo_calibrate] wrote tunnelling_distance = %.3g m, relaxation_fraction = %.3g into %s" % (
                 delta_c, relaxation, charging_file))
         print("[tribo_calibrate] report: %s" % os.path.join(os.path.abspath(args.out), "calibration.md"))

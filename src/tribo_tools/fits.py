@@ -1,4 +1,4 @@
-"""The fits of MODEL.md sections 6-7, each with a 95% confidence interval.
+"""The fits of docs/model.md sections 6-7, each with a 95% confidence interval.
 
 Intervals are Student-t intervals on the least-squares covariance, the residual variance estimated
 from the fit. A charging curve sampled densely in time has serially correlated residuals (the bed's

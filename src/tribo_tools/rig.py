@@ -13,7 +13,7 @@ PACKAGE = "tribo_rig"
 EPSILON_0 = 8.8541878128e-12  # F/m
 NC_PER_G = 1e6  # 1 C/kg = 1e6 nC/g
 
-# MODEL.md section 6: the saturation surface charge density of the source, 2.64e-5 C/m^2 (the
+# docs/model.md section 6: the saturation surface charge density of the source, 2.64e-5 C/m^2 (the
 # breakdown limit), on a bead of relative permittivity EPSILON_R_GLASS, sets Q_max.
 BREAKDOWN_SURFACE_CHARGE = 2.64e-5  # C/m^2
 EPSILON_R_GLASS = 5.0
@@ -85,7 +85,7 @@ class RigValues:
 
     @property
     def max_specific_charge(self):
-        """Q_max (C/kg): MODEL.md section 6, 2.64e-5 C/m^2 over the bead's surface, times the
+        """Q_max (C/kg): docs/model.md section 6, 2.64e-5 C/m^2 over the bead's surface, times the
         dielectric sphere's field enhancement 3 eps_r/(eps_r + 2), per bead mass."""
         surface = 4.0 * math.pi * self.bead_radius ** 2
         enhancement = 3.0 * EPSILON_R_GLASS / (EPSILON_R_GLASS + 2.0)

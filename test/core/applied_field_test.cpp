@@ -1,4 +1,4 @@
-// MODEL.md §4, optional fields: an external uniform field and the field of the plate's charge (a
+// docs/model.md §4, optional fields: an external uniform field and the field of the plate's charge (a
 // uniform disc), both acting on the beads and at contacts.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// MODEL.md §8: bed generation, settling, determinism; the neighbour list; no allocation per step.
+// docs/model.md §8: bed generation, settling, determinism; the neighbour list; no allocation per step.
 #include <gtest/gtest.h>
 
 #include <atomic>

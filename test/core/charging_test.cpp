@@ -1,4 +1,4 @@
-// MODEL.md §4–5: charge exchange at contacts and the field of the charges.
+// docs/model.md §4–5: charge exchange at contacts and the field of the charges.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -110,7 +110,7 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
 }
 
 // The worst RMS relative error of the production field against the direct sum at the same instant
-// (MODEL.md §4), over `snapshots` instants 1012 steps apart (not a multiple of the refresh interval, so
+// (docs/model.md §4), over `snapshots` instants 1012 steps apart (not a multiple of the refresh interval, so
 // that every phase of the extrapolation is seen). The step computes the field before its charge
 // exchange: the direct sum takes the charges from before the step, at the positions of the step.
 double worst_field_error(DemSystem& s, int snapshots) {
@@ -138,7 +138,7 @@ double worst_field_error(DemSystem& s, int snapshots) {
 }
 
 TEST(FieldTest, ProductionFieldMeetsTheErrorBoundOnAChargedBed) {
-  // MODEL.md §4: RMS relative error of E over all beads ≤ 1e-3 against the direct sum at the same
+  // docs/model.md §4: RMS relative error of E over all beads ≤ 1e-3 against the direct sum at the same
   // instant, on a bed given the strongly inhomogeneous charge of a charging run and then vibrated
   for (double mass : {1e-3, 8e-3}) {
     RigConfig c;
@@ -173,7 +173,7 @@ TEST(FieldTest, ProductionFieldMeetsTheErrorBoundWhileAFreshBedStartsCharging) {
 }
 
 TEST(FieldTest, ProductionFieldLeavesTheChargeHistoryUnchanged) {
-  // MODEL.md §4: "no measurable change in Q(t)": a 1 g bed charged with the reference path (the direct
+  // docs/model.md §4: "no measurable change in Q(t)": a 1 g bed charged with the reference path (the direct
   // sum every step, and at every contact) and with the production path, from the same settled bed.
   // The runs part ways (the bed is chaotic) but charge alike: Q(0.4 s) within 5%.
   RigConfig c;

@@ -1,4 +1,4 @@
-// The simulator's checkpoint (RIG.md ~save_checkpoint): the full state, to a file and back.
+// The simulator's checkpoint (docs/rig.md ~save_checkpoint): the full state, to a file and back.
 #include <gtest/gtest.h>
 
 #include <sstream>

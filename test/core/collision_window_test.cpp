@@ -1,4 +1,4 @@
-// MODEL.md §6: collision bookkeeping over a moving window. A collision is one contiguous overlap episode.
+// docs/model.md §6: collision bookkeeping over a moving window. A collision is one contiguous overlap episode.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// RIG.md: every configuration error stops with one message naming key, value, range and file.
+// docs/rig.md: every configuration error stops with one message naming key, value, range and file.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -41,7 +41,9 @@ TEST(ConfigTest, ShippedConfigurationLoadsAndMatchesModel) {
   EXPECT_DOUBLE_EQ(c.bead_bead.restitution, 0.91);
   EXPECT_DOUBLE_EQ(c.bead_box.friction, 0.23);
   EXPECT_DOUBLE_EQ(c.drive.frequency, 20);
-  EXPECT_DOUBLE_EQ(c.charging.tunnelling_distance, 2e-7);
+  // the calibrated rig (tribo_calibrate, docs/model.md §7; README, Reproducing the study)
+  EXPECT_DOUBLE_EQ(c.charging.tunnelling_distance, 1.76e-7);
+  EXPECT_DOUBLE_EQ(c.charging.relaxation_fraction, 2.88e-8);
 }
 
 TEST(ConfigTest, UnknownKeyIsRefusedByName) {

@@ -1,4 +1,4 @@
-// MODEL.md §2: Hertz–Mindlin with Tsuji damping, checked law by law.
+// docs/model.md §2: Hertz–Mindlin with Tsuji damping, checked law by law.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -91,7 +91,7 @@ TEST(ContactDurationTest, HertzImpactLastsTheClassicalDuration) {
 }
 
 TEST(ContactDurationTest, SideWallImpactLastsTheDurationOfItsEffectiveRadius) {
-  // the side wall is flat in its contact law (R_eff = R, MODEL.md §1) unless given a curvature, as the
+  // the side wall is flat in its contact law (R_eff = R, docs/model.md §1) unless given a curvature, as the
   // cross-check's probe of LAMMPS's curved zcylinder does: then R_eff = R R_w / (R + R_w). A 4 mm
   // concave radius makes R_eff 4/3 R, and the impact 5.6% shorter: well resolved at 1%.
   for (double wall_radius : {0.0, -0.004}) {

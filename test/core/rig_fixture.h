@@ -8,7 +8,7 @@
 namespace tribo::testing {
 
 inline RigConfig quiet_rig() {
-  RigConfig c;           // MODEL.md defaults
+  RigConfig c;           // docs/model.md defaults
   c.drive.enabled = false;
   return c;
 }

@@ -1,4 +1,4 @@
-// MODEL.md §3 and RIG.md: the drive and its phase-continuous changes.
+// docs/model.md §3 and docs/rig.md: the drive and its phase-continuous changes.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// MODEL.md §2–3: a single bead on the vibrating plate (the bouncing ball), and a drive changed
+// docs/model.md §2–3: a single bead on the vibrating plate (the bouncing ball), and a drive changed
 // between the steps of a vibrated bed.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A missing or invalid parameter stops the node with one message naming the key, the value, the allowed
-range and where it came from, and a non-zero exit (RIG.md). Each node is started by hand, in a namespace
+range and where it came from, and a non-zero exit (docs/rig.md). Each node is started by hand, in a namespace
 of its own, against the parameter trees set here."""
 import os
 import subprocess
