@@ -397,9 +397,10 @@ std::string validate(const RigConfig& c) {
                       fmt(shortest_contact_duration(c)) + " s at integration.max_impact_speed = " +
                       fmt(c.max_impact_speed) + " m/s); allowed: <= " + fmt(limit) + " s");
   const double steps = shortest_contact_duration(c) / c.time_step;
-  if (steps < 10)
-    warnings << "warning: the stiffest contact lasts " << fmt(steps) << " steps at "
-             << c.max_impact_speed << " m/s (docs/model.md asks for 10; a smaller integration.time_step resolves it)\n";
+  if (steps < kMinContactSteps)
+    warnings << "warning: the stiffest contact lasts " << fmt(steps) << " steps at " << c.max_impact_speed
+             << " m/s; below " << kMinContactSteps << " steps the restitution drifts beyond 2% of e (a smaller "
+             << "integration.time_step resolves it)\n";
   if (c.drive.enabled) {
     const std::string why = envelope_violation(c.envelope, c.drive.frequency, c.drive.amplitude, c.gravity);
     if (!why.empty())

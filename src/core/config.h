@@ -122,6 +122,10 @@ RigConfig load_config_trees(const YAML::Node& rig, const std::string& rig_name, 
 std::string validate(const RigConfig& config);
 
 // Largest time step accepted: a fifth of the shortest Hertz contact at max_impact_speed.
+// The fewest steps a contact may last before validate() warns: at this resolution a head-on impact
+// still rebounds within 2% of its e (ContactDurationTest.RestitutionHoldsAtTheWarningResolution); the
+// default 1e-6 s resolves the glass–glass contact at 0.5 m/s in 8.1 steps, and at 2 m/s in 6.2.
+constexpr double kMinContactSteps = 6;
 double time_step_limit(const RigConfig& config);
 double shortest_contact_duration(const RigConfig& config);
 

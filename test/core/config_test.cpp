@@ -46,6 +46,21 @@ TEST(ConfigTest, ShippedConfigurationLoadsAndMatchesModel) {
   EXPECT_DOUBLE_EQ(c.charging.relaxation_fraction, 2.88e-8);
 }
 
+TEST(ConfigTest, ShippedConfigurationWarnsOfNothing) {
+  // a newcomer's first run prints no false alarm
+  const std::string dir = TRIBO_SOURCE_DIR;
+  EXPECT_EQ(validate(load_config(dir + "/config/rig.yaml", dir + "/config/charging.yaml")), "");
+}
+
+TEST(ConfigTest, ContactResolvedInFewerThanSixStepsIsWarnedAbout) {
+  const std::string dir = TRIBO_SOURCE_DIR;
+  RigConfig c = load_config(dir + "/config/rig.yaml");
+  c.time_step = 1.05 * shortest_contact_duration(c) / kMinContactSteps;  // allowed, but under-resolved
+  const std::string warning = validate(c);
+  EXPECT_NE(warning.find("the stiffest contact lasts"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("restitution"), std::string::npos) << warning;
+}
+
 TEST(ConfigTest, UnknownKeyIsRefusedByName) {
   const std::string m = refusal("shaker:\n  frequncy: 20\n");
   EXPECT_NE(m.find("shaker.frequncy"), std::string::npos) << m;

@@ -70,6 +70,30 @@ TEST(RestitutionTest, OtherRestitutionsAreReproducedToo) {
   }
 }
 
+// The speed at which the glass–glass contact lasts `steps` steps of c.time_step (duration falls as v^-1/5).
+double speed_for_contact_steps(const RigConfig& c, double steps) {
+  RigConfig probe = c;
+  double lo = 1e-3, hi = 100;
+  for (int k = 0; k < 100; ++k) {
+    probe.max_impact_speed = std::sqrt(lo * hi);
+    (shortest_contact_duration(probe) / c.time_step > steps ? lo : hi) = probe.max_impact_speed;
+  }
+  return probe.max_impact_speed;
+}
+
+TEST(ContactDurationTest, RestitutionHoldsAtTheWarningResolution) {
+  // validate() warns only below kMinContactSteps steps per contact: a glass–glass impact resolved in
+  // that many steps, at the default step, must still rebound within 2% of e (as must the softer plate)
+  RigConfig c = quiet_rig();
+  c.gravity = 0;
+  const double speed = speed_for_contact_steps(c, kMinContactSteps);
+  EXPECT_GT(speed, 1.0) << "the default step should resolve every expected impact speed";
+  EXPECT_NEAR(pair_restitution(c, speed), c.bead_bead.restitution, 0.02 * c.bead_bead.restitution)
+      << "bead-bead at " << speed << " m/s";
+  EXPECT_NEAR(plate_restitution(c, speed), c.bead_box.restitution, 0.02 * c.bead_box.restitution)
+      << "bead-plate at " << speed << " m/s";
+}
+
 TEST(ContactDurationTest, HertzImpactLastsTheClassicalDuration) {
   // undamped Hertz: t_c = 2.87 (m_eff² / (R_eff E_eff² v))^(1/5)
   RigConfig c = quiet_rig();
