@@ -6,6 +6,10 @@ own fluctuation lasts longer than the sampling interval), which would make the p
 too narrow; so the covariance is scaled by n / n_eff with n_eff = n (1 - r1) / (1 + r1), r1 the lag-1
 autocorrelation of the residuals (the AR(1) effective sample size), and the t quantile uses n_eff - p
 degrees of freedom. For independent residuals r1 is near 0 and the intervals are the textbook ones.
+A simulated run's residuals are mostly the curve's own departure from an exponential, the same from
+seed to seed, so its single-run intervals are wide where the seeds agree closely: the sweep's
+intervals over seeds say how reproducible a figure is, a run's own say how well the exponential fits.
+The time constant's interval is taken in log tau, so that it stays positive.
 """
 import math
 import warnings
@@ -114,7 +118,9 @@ def saturation(t, q, weights=None):
         return (Fit(values[0], converged=False, reason=reason), Fit(values[1], converged=False, reason=reason),
                 None)
     q_fit = Fit(values[0], values[0] - half[0], values[0] + half[0], n_eff=round(n_eff, 1))
-    tau_fit = Fit(values[1], values[1] - half[1], values[1] + half[1], n_eff=round(n_eff, 1))
+    # tau > 0: its interval is taken in log tau (the same width to first order, never below zero)
+    spread = half[1] / values[1]
+    tau_fit = Fit(values[1], values[1] * math.exp(-spread), values[1] * math.exp(spread), n_eff=round(n_eff, 1))
     if values[1] > record:
         note = ("the time constant (%.3g s) is longer than the record (%.3g s): Q_inf is an "
                 "extrapolation" % (values[1], record))
