@@ -44,7 +44,9 @@ add_library(tribo_core
   src/core/bed.cpp
   src/core/field.cpp
   src/core/applied_field.cpp
-  src/core/collision_window.cpp)
+  src/core/collision_window.cpp
+  src/core/electrometer.cpp
+  src/core/shaker_controller.cpp)
 target_include_directories(tribo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tribo_core PUBLIC yaml-cpp Threads::Threads)
 

@@ -142,4 +142,17 @@ tribo_rig::CollisionStats to_msg(const WindowStats& stats, double t) {
   return msg;
 }
 
+tribo_rig::ElectrometerReading to_msg(const ElectrometerReading& r) {
+  tribo_rig::ElectrometerReading msg;
+  msg.header.stamp = bag_time(r.time);
+  msg.header.frame_id = kRigFrame;
+  msg.charge = r.charge;
+  msg.specific_charge = r.specific_charge;
+  msg.bed_mass = r.bed_mass;
+  msg.range = r.range;
+  msg.overrange = r.overrange;
+  msg.valid = r.valid;
+  return msg;
+}
+
 }  // namespace tribo

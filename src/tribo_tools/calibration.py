@@ -123,7 +123,7 @@ def report(out, stage_rate, stage_saturation, fixed_relaxation, args, command):
         lines.append("")
     name_rate = plots.calibration_stage(out, "calibration_rate.png", stage_rate.x, stage_rate.y, *_bars(stage_rate),
                                         *_model(stage_rate), stage_rate.value, stage_rate.target,
-                                        "tunnelling distance δc (m)", "Q̇0 (nC g⁻¹ s⁻¹)")
+                                        "tunnelling distance δc (m)", "dQ/dt at 0 (nC g⁻¹ s⁻¹)")
     name_sat = plots.calibration_stage(out, "calibration_saturation.png", stage_saturation.x, stage_saturation.y,
                                        *_bars(stage_saturation), *_model(stage_saturation), stage_saturation.value,
                                        stage_saturation.target, "relaxation fraction K_r (per 1 µs)", "Q∞ (nC/g)")

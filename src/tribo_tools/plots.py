@@ -43,7 +43,7 @@ def charge_curve(directory, t, q, q_inf, tau, covariance, rate, window, pours, s
     if rate.value is not None:
         segment = np.linspace(0, window, 20)
         ax.plot(segment, rate.value * segment * NC_PER_G + (q[0] * NC_PER_G if len(q) and not pours else 0), "b--",
-                lw=1.2, label="Q̇0 = %.3g nC g⁻¹ s⁻¹" % (rate.value * NC_PER_G))
+                lw=1.2, label="dQ/dt at 0: %.3g nC g⁻¹ s⁻¹" % (rate.value * NC_PER_G))
     ax.set_xlabel("vibration time t (s)")
     ax.set_ylabel("specific charge Q (nC/g)")
     ax.grid(alpha=0.3)
