@@ -328,6 +328,13 @@ RigConfig load_config_trees(const YAML::Node& rig, const std::string& rig_name, 
   return c;
 }
 
+bool parse_override(const std::string& text, Override& out) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  out = {text.substr(0, eq), text.substr(eq + 1)};
+  return true;
+}
+
 RigConfig load_config(const std::string& rig_file, const std::string& charging_file,
                       const std::vector<Override>& overrides) {
   const YAML::Node charging =

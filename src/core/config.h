@@ -107,6 +107,9 @@ struct Override {
   std::string key, value;
 };
 
+// A tool's `--set KEY=VALUE`: false (and nothing in `out`) when the text is not of that form.
+bool parse_override(const std::string& text, Override& out);
+
 // Reads `rig_file` (and `charging_file` when non-empty) over the defaults, then the overrides (keys
 // of rig.yaml), checking every key; throws ConfigError.
 RigConfig load_config(const std::string& rig_file, const std::string& charging_file = "",

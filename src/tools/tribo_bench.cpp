@@ -32,8 +32,12 @@ int main(int argc, char** argv) {
     if (arg == "--config") rig_file = v;
     else if (arg == "--bed-mass") overrides.push_back({"bed.mass", v});
     else if (arg == "--set") {
-      const auto eq = v.find('=');
-      overrides.push_back({v.substr(0, eq), v.substr(eq + 1)});
+      tribo::Override o;
+      if (!tribo::parse_override(v, o)) {
+        std::fprintf(stderr, "tribo_bench: --set takes KEY=VALUE, got '%s'\n", v.c_str());
+        return 2;
+      }
+      overrides.push_back(o);
     }
     else if (arg == "--warm") warm = std::atof(v.c_str());
     else if (arg == "--timed") timed = std::atof(v.c_str());

@@ -98,12 +98,12 @@ int main(int argc, char** argv) {
     else if (arg == "--steps") steps = std::atol(v.c_str());
     else if (arg == "--every") every = std::atol(v.c_str());
     else if (arg == "--set") {
-      const auto eq = v.find('=');
-      if (eq == std::string::npos) {
-        std::fprintf(stderr, "tribo_collide: --set %s: expected KEY=VALUE\n", v.c_str());
+      tribo::Override o;
+      if (!tribo::parse_override(v, o)) {
+        std::fprintf(stderr, "tribo_collide: --set takes KEY=VALUE, got '%s'\n", v.c_str());
         return 2;
       }
-      overrides.push_back({v.substr(0, eq), v.substr(eq + 1)});
+      overrides.push_back(o);
     } else {
       std::fprintf(stderr, "tribo_collide: unknown option %s\n%s", arg.c_str(), kUsage);
       return 2;

@@ -57,12 +57,12 @@ int main(int argc, char** argv) {
     else if (arg == "--lz4") overrides.push_back({"output.compression", "lz4"});
     else if (arg == "--set") {
       const std::string kv = value();
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) {
+      tribo::Override o;
+      if (!tribo::parse_override(kv, o)) {
         std::fprintf(stderr, "tribo_run: --set takes KEY=VALUE, got '%s'\n", kv.c_str());
         return 2;
       }
-      overrides.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+      overrides.push_back(o);
     }
     else if (arg == "--out") out_dir = value();
     else if (arg == "--bag") bag_path = value();

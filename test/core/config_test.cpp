@@ -130,3 +130,20 @@ TEST(ConfigTest, MissingFileIsRefused) {
 
 }  // namespace
 }  // namespace tribo
+
+namespace tribo {
+namespace {
+
+TEST(ConfigTest, SetTakesKeyEqualsValueOnly) {
+  Override o;
+  ASSERT_TRUE(parse_override("shaker.amplitude=0.001", o));
+  EXPECT_EQ(o.key, "shaker.amplitude");
+  EXPECT_EQ(o.value, "0.001");
+  ASSERT_TRUE(parse_override("charging.external_field=[0, 0, 1e5]", o));
+  EXPECT_EQ(o.value, "[0, 0, 1e5]");
+  EXPECT_FALSE(parse_override("shaker.amplitude", o));
+  EXPECT_FALSE(parse_override("=0.001", o));
+}
+
+}  // namespace
+}  // namespace tribo
