@@ -384,8 +384,6 @@ def analyse(paths, rig, protocol="auto", start=None):
     collision_figures(a, data, t0, n_beads, tau)
     height_figures(a, data, t0, stop)
     shaker_figures(a, data, t0, stop, rig.gravity)
-    if not len(data.electrometer):
-        a.lack("the electrometer's reading", "no electrometer/reading: Q(t) from bed/charge")
     return a
 
 
@@ -504,7 +502,8 @@ def summary_lines(a):
         lo, hi = entry.get("ci95", [None, None])
         ci = "" if lo is None else " [%.4g, %.4g]" % (lo, hi)
         flag = " (the fit did not converge)" if entry.get("converged") is False else ""
-        return "%.4g%s %s%s" % (entry["value"], ci, entry["unit"], flag)
+        unit = "" if entry["unit"] == "1" else " " + entry["unit"]
+        return "%.4g%s%s%s" % (entry["value"], ci, unit, flag)
     lines.append("Q_inf = %s, tau = %s, Q0dot = %s (from %s, %d points)" % (
         fmt(c.get("saturation")), fmt(c.get("time_constant")), fmt(c.get("initial_rate")), c.get("source"),
         c.get("points", 0)))

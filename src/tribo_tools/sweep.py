@@ -424,7 +424,8 @@ def _cell(v):
 
 
 def _label(point):
-    return ", ".join("%s=%s" % (("m_b" if k == "bed.mass" else k.split(".")[-1]), v) for k, v in point)
+    return ", ".join(("m_b = %g g" % (1e3 * float(v))) if k == "bed.mass" else "%s = %s" % (k.split(".")[-1], v)
+                     for k, v in point)
 
 
 def _x(point, k):
