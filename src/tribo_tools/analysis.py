@@ -20,8 +20,6 @@ from tribo_tools.bags import CONTACT_TYPES, read_bags
 from tribo_tools.rig import NC_PER_G, RigValues
 
 INITIAL_SEGMENT_MAX = 5.0  # s: Q0dot from t <= min(5 s, tau/4) (docs/model.md section 6)
-CONTACT_LABELS = {"bead_bead": "bead-bead", "bead_plate": "bead-plate", "bead_side_wall": "bead-side wall",
-                  "bead_lid": "bead-lid"}
 
 
 class Shaking:
@@ -430,7 +428,7 @@ def _analyse_pours(a, parts, start):
     for tv, members in groups:
         mean, lo, hi = fits.student_interval(q[members])
         summary.append((float(np.mean(t[members])), mean, lo, hi, len(members)))
-    tau = fit_charging(a, t, q, pours=summary)
+    fit_charging(a, t, q, pours=summary)
     a.results["pours"] = [{"bag": p[3], "vibration_time": p[0], "specific_charge": p[1] * NC_PER_G,
                            "readings": p[2]} for p in points]
     a.results["pour_points"] = {"unit": "s, nC/g", "points": [
@@ -440,7 +438,6 @@ def _analyse_pours(a, parts, start):
     a.tables["pours.csv"] = (["bag", "vibration_time_s", "specific_charge_nC_per_g", "readings"],
                              [[p[3], p[0], p[1] * NC_PER_G, p[2]] for p in points])
     a.lack("collision rates, heights, charge distribution", "the pour protocol: one point per bag")
-    del tau
 
 
 def write_outputs(a, out_dir):

@@ -8,7 +8,6 @@ or was interrupted. Runs go to parallel processes on this machine, or to Slurm a
 import argparse
 import csv
 import itertools
-import math
 import os
 import shutil
 import signal
