@@ -70,7 +70,9 @@ class ReplayTest(unittest.TestCase):
                 self.assertEqual(serialized(a), serialized(b), f"{topic}: the message at {a.header.stamp} differs")
         states = received["particles/states"]
         self.assertEqual(len(states[-1].position), 95)
-        self.assertTrue(clocks and max(clocks) >= 0.399, f"/clock reached {max(clocks) if clocks else None} s")
+        # rosbag play publishes /clock every 1/hz s of bag time (1 ms), not at the last message itself: it
+        # must reach the bag's end to within two of its periods (it once stopped at 0.39897 s of 0.4)
+        self.assertTrue(clocks and max(clocks) >= 0.4 - 2e-3, f"/clock reached {max(clocks) if clocks else None} s")
 
 
 if __name__ == "__main__":
