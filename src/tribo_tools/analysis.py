@@ -69,26 +69,28 @@ class Analysis:
         self.not_computed[figure] = why
 
 
-def charge_series(data, start, stop):
-    """(t since start s, Q C/kg, source topic) of the run, from the electrometer where present."""
+def specific_charge_record(data):
+    """(bag time s, Q C/kg, source topic): the electrometer's valid readings where there are any, as in
+    the lab, else the simulator's bed/charge over its bed mass."""
     meter = data.electrometer
     if len(meter):
         keep = meter["valid"] > 0
-        t, q = meter["t"][keep], meter["specific_charge"][keep]
-        source = "electrometer/reading"
-        if not len(t):
+        if not np.any(keep):
             raise UserError("electrometer/reading has no valid reading (every one is flagged invalid: the "
                             "electrometer had no bed/charge)")
-    elif len(data.bed_charge):
+        return meter["t"][keep], meter["specific_charge"][keep], "electrometer/reading"
+    if len(data.bed_charge):
         bc = data.bed_charge
-        mass = bc["bed_mass"]
-        if np.any(mass <= 0):
+        if np.any(bc["bed_mass"] <= 0):
             raise UserError("bed/charge carries a bed mass of 0 kg: cannot form the specific charge")
-        t, q = bc["t"], bc["bead_charge"] / mass
-        source = "bed/charge"
-    else:
-        raise UserError("no charge topic in the bag(s): need electrometer/reading (an instrument's bag) or "
-                        "bed/charge (a simulated one); found: %s" % (", ".join(sorted(data.topics)) or "no rig topic"))
+        return bc["t"], bc["bead_charge"] / bc["bed_mass"], "bed/charge"
+    raise UserError("no charge topic in the bag(s): need electrometer/reading (an instrument's bag) or "
+                    "bed/charge (a simulated one); found: %s" % (", ".join(sorted(data.topics)) or "no rig topic"))
+
+
+def charge_series(data, start, stop):
+    """(t since start s, Q C/kg, source topic) of the run, between the start and the stop of the shaking."""
+    t, q, source = specific_charge_record(data)
     t = t - start
     keep = t >= -1e-9
     if stop is not None:
@@ -395,17 +397,10 @@ def _analyse_pours(a, parts, start):
         if shaking is None:
             raise UserError("%s: no start of the shaking in shaker/drive or shaker/state: cannot tell its "
                             "vibration time" % path)
-        meter = data.electrometer
-        if len(meter):
-            t, q = meter["t"], meter["specific_charge"]
-            valid = meter["valid"] > 0
-            t, q = t[valid], q[valid]
-        elif len(data.bed_charge):
-            t, q = data.bed_charge["t"], data.bed_charge["bead_charge"] / data.bed_charge["bed_mass"]
-        else:
-            raise UserError("%s: no charge topic (electrometer/reading or bed/charge)" % path)
-        if not len(t):
-            raise UserError("%s: no valid electrometer reading" % path)
+        try:
+            t, q, _source = specific_charge_record(data)
+        except UserError as error:
+            raise UserError("%s: %s" % (path, error))
         if shaking.stop is not None and np.any(t >= shaking.stop):
             pour = t >= shaking.stop
             vibration = shaking.stop - shaking.start
