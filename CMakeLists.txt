@@ -43,6 +43,11 @@ add_library(tribo_core
   src/core/dem_state.cpp
   src/core/bed.cpp
   src/core/field.cpp
+  src/core/direct_sum.cpp
+  src/core/near_field.cpp
+  src/core/helper_thread.cpp
+  src/core/cell_grid.cpp
+  src/core/charge_exchange.cpp
   src/core/applied_field.cpp
   src/core/collision_window.cpp
   src/core/electrometer.cpp

@@ -27,6 +27,12 @@ class DiscField {
   std::vector<double> radial_, axial_;  // [s][rho]
 };
 
+// The plate as a source of the disc field: its height and its charge account.
+struct PlateCharge {
+  double height = 0;  // m
+  double charge = 0;  // C
+};
+
 // E at a point from the optional fields: the external E0 plus, when enabled, the plate disc.
 class AppliedField {
  public:
@@ -35,6 +41,9 @@ class AppliedField {
   // (x, y, z) in m; the plate at height plate_z (m) carrying plate_charge (C). Adds to e (V/m).
   void add(double x, double y, double z, double plate_z, double plate_charge, double& ex, double& ey,
            double& ez) const;
+  void add(double x, double y, double z, const PlateCharge& plate, double& ex, double& ey, double& ez) const {
+    add(x, y, z, plate.height, plate.charge, ex, ey, ez);
+  }
 
  private:
   bool active_ = false, plate_disc_ = false;

@@ -1,5 +1,5 @@
-// Charge exchange at a contact (docs/model.md §5): transfer while the contact area grows, relaxation while
-// it shrinks. Pure functions of one contact and one step; DemSystem applies them.
+// The charging law at a contact (docs/model.md §5): transfer while the contact area grows, relaxation while
+// it shrinks. Pure functions of one contact and one step; ChargeExchange (charge_exchange.h) applies them.
 #pragma once
 
 #include <cmath>
@@ -10,10 +10,11 @@ constexpr double kVacuumPermittivity = 8.8541878128e-12;  // ε0, F/m
 constexpr double kCoulombConstant = 1.0 / (4 * M_PI * kVacuumPermittivity);  // k, m/F
 constexpr double kRelaxationStep = 1e-6;  // s, the step K_r is defined per
 
+// No defaults here: δc and K_r come from the configuration (config/charging.yaml), the one place they live.
 struct ChargingLaw {
-  double tunnelling_distance = 2e-7;  // δc, m
-  double relaxation_fraction = 0;     // K_r per 1 µs
-  double time_step = 1e-6;            // s
+  double tunnelling_distance;  // δc, m
+  double relaxation_fraction;  // K_r per 1 µs
+  double time_step;            // s
 
   // Δq_i for a contact area growing by `area_growth` (m²) between bodies with contact potential
   // (φ_j − φ_i)/e (V), in a field whose component along n̂ (from i toward j) is `field_normal` (V/m).

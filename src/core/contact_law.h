@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/contact.h"
+
 namespace tribo {
 
 struct Material {
@@ -17,16 +19,6 @@ struct ContactPairProperties {
   double friction = 0;     // Coulomb coefficient μ
   double restitution = 0;  // normal restitution e
 };
-
-// Tsuji's restitution → damping prefactor map, with the √2 that docs/model.md §2 fixes.
-inline double tsuji_alpha(double restitution) {
-  // The polynomial fit leaves 4e-4 at e = 1; an elastic contact must have no damping at all.
-  if (restitution >= 1.0) return 0.0;
-  const double e = restitution;
-  const double poly =
-      1.2728 + e * (-4.2783 + e * (11.087 + e * (-22.348 + e * (27.467 + e * (-18.022 + e * 4.8218)))));
-  return std::sqrt(2.0) * poly;
-}
 
 // What a contact law needs of a material pair; the geometry (R_eff, m_eff) comes per contact.
 struct ContactConstants {
@@ -69,7 +61,7 @@ inline double hertz_contact_duration(const ContactConstants& c, double radius_ef
 
 struct ContactForce {
   double fx = 0, fy = 0, fz = 0;  // total force on body i, N
-  double tx = 0, ty = 0, tz = 0;  // tangential part of it, N (for the torques)
+  double tangential_x = 0, tangential_y = 0, tangential_z = 0;  // F_t, its tangential part, N (for the torques)
   double normal_force = 0;        // F_n ≥ 0, N
 };
 
@@ -133,13 +125,20 @@ inline ContactForce hertz_mindlin(double overlap, double nx, double ny, double n
   }
 
   out.normal_force = normal_force;
-  out.tx = ftx;
-  out.ty = fty;
-  out.tz = ftz;
+  out.tangential_x = ftx;
+  out.tangential_y = fty;
+  out.tangential_z = ftz;
   out.fx = -normal_force * nx + ftx;
   out.fy = -normal_force * ny + fty;
   out.fz = -normal_force * nz + ftz;
   return out;
+}
+
+// The same law on a Contact (contact.h): the form the pair and the wall loops call.
+inline ContactForce hertz_mindlin(const Contact& c, const ContactConstants& constants, double dt, double& xi_x,
+                                  double& xi_y, double& xi_z) {
+  return hertz_mindlin(c.overlap, c.nx, c.ny, c.nz, c.rvx, c.rvy, c.rvz, c.radius_eff, c.mass_eff, constants, dt,
+                       xi_x, xi_y, xi_z);
 }
 
 }  // namespace tribo

@@ -19,13 +19,11 @@ DemSystem::DemSystem(const RigConfig& c)
       bead_density_(c.bead_material.density),
       max_radius_(c.bead_radius()) {
   charging_ = c.charging.enabled;
-  reference_field_ = c.charging.field.reference;
-  law_.tunnelling_distance = c.charging.tunnelling_distance;
-  law_.relaxation_fraction = c.charging.relaxation_fraction;
-  law_.time_step = c.time_step;
-  wall_potential_ = c.box_material.work_function - c.bead_material.work_function;
+  // (φ_box − φ_bead)/e, V: positive charges the bead positive
+  exchange_.configure({c.charging.tunnelling_distance, c.charging.relaxation_fraction, c.time_step},
+                      c.box_material.work_function - c.bead_material.work_function);
   field_.configure(c.charging.field);
-  applied_.configure(c.charging.plate_field, c.charging.external_field, c.box_radius);
+  field_.configure_applied(c.charging.plate_field, c.charging.external_field, c.box_radius);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;
   box_.lid_height = c.lid_height;
@@ -111,7 +109,7 @@ void DemSystem::step() {
   drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
   ++steps_;
   time_ += dt_;
-  plate_ = shaker_.at(time_);
+  plate_ = shaker_.at(time_);  // §3: the box moves with the plate
   neighbours_.update(beads_);
   compute_forces();
   kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
@@ -119,6 +117,15 @@ void DemSystem::step() {
 }
 
 void DemSystem::compute_forces() {
+  gravity_forces();                              // §1
+  if (charging_) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
+  pair_contacts();                               // §2, and §5–6 at each contact
+  wall_contacts();
+  if (charging_) coulomb_forces();               // §4
+  forces_current_ = true;
+}
+
+void DemSystem::gravity_forces() {
   const std::size_t n = beads_.size();
   double* fz = beads_.fz.data();
   const double* m = beads_.mass.data();
@@ -128,14 +135,30 @@ void DemSystem::compute_forces() {
   std::fill(beads_.tx.begin(), beads_.tx.end(), 0.0);
   std::fill(beads_.ty.begin(), beads_.ty.end(), 0.0);
   std::fill(beads_.tz.begin(), beads_.tz.end(), 0.0);
-  if (charging_) field_.update(beads_, steps_);  // field of the charges before this step's exchange
-  pair_forces();
-  wall_forces();
-  if (charging_) coulomb_forces();
-  forces_current_ = true;
 }
 
-void DemSystem::pair_forces() {
+void DemSystem::add_pair_force(int i, int j, const Contact& contact, const ContactForce& f) {
+  Beads& b = beads_;
+  b.fx[i] += f.fx; b.fy[i] += f.fy; b.fz[i] += f.fz;
+  b.fx[j] -= f.fx; b.fy[j] -= f.fy; b.fz[j] -= f.fz;
+  const double nx = contact.nx, ny = contact.ny, nz = contact.nz;
+  const double cx = ny * f.tangential_z - nz * f.tangential_y, cy = nz * f.tangential_x - nx * f.tangential_z,
+               cz = nx * f.tangential_y - ny * f.tangential_x;
+  const double ri = b.radius[i], rj = b.radius[j];
+  b.tx[i] += ri * cx; b.ty[i] += ri * cy; b.tz[i] += ri * cz;
+  b.tx[j] += rj * cx; b.ty[j] += rj * cy; b.tz[j] += rj * cz;
+}
+
+void DemSystem::add_wall_force(int i, const Contact& contact, const ContactForce& f) {
+  Beads& b = beads_;
+  const double nx = contact.nx, ny = contact.ny, nz = contact.nz, ri = b.radius[i];
+  b.fx[i] += f.fx; b.fy[i] += f.fy; b.fz[i] += f.fz;
+  b.tx[i] += ri * (ny * f.tangential_z - nz * f.tangential_y);
+  b.ty[i] += ri * (nz * f.tangential_x - nx * f.tangential_z);
+  b.tz[i] += ri * (nx * f.tangential_y - ny * f.tangential_x);
+}
+
+void DemSystem::pair_contacts() {
   const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
   const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
   const int* __restrict owner = neighbours_.owner.data();
@@ -157,64 +180,31 @@ void DemSystem::pair_forces() {
     count += (touching || area[k] != 0);
   }
 
-  // pass 2: the contact law on those
-  const double* vx = beads_.vx.data(); const double* vy = beads_.vy.data(); const double* vz = beads_.vz.data();
-  const double* wx = beads_.wx.data(); const double* wy = beads_.wy.data(); const double* wz = beads_.wz.data();
-  const double* m = beads_.mass.data();
-  double* fx = beads_.fx.data(); double* fy = beads_.fy.data(); double* fz = beads_.fz.data();
-  double* tx = beads_.tx.data(); double* ty = beads_.ty.data(); double* tz = beads_.tz.data();
+  // pass 2: each contact's law, exchange and count
   double* xi_x = s.xi_x.data(); double* xi_y = s.xi_y.data(); double* xi_z = s.xi_z.data();
+  const PlateCharge plate = exchange_.plate(plate_.displacement);
   for (int c = 0; c < count; ++c) {
     const int k = cand[c], i = owner[k], j = nbr[k];
-    const double ri = rad[i];
     const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double contact = ri + rad[j];
+    const double contact_distance = rad[i] + rad[j];
     const double dist2 = dx * dx + dy * dy + dz * dz;
-    if (dist2 >= contact * contact) {  // the episode ended: forget the spring
+    if (dist2 >= contact_distance * contact_distance) {  // the episode ended: forget the spring
       xi_x[k] = xi_y[k] = xi_z[k] = 0;
       area[k] = 0;
       continue;
     }
-    const double area_before = area[k];
-    const double dist = std::sqrt(dist2);
-    const double overlap = contact - dist;
-    const double inv = 1.0 / dist;
-    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;  // from i toward j
-    // relative velocity of the contact point, i against j
-    const double rwx = ri * wx[i] + rad[j] * wx[j];
-    const double rwy = ri * wy[i] + rad[j] * wy[j];
-    const double rwz = ri * wz[i] + rad[j] * wz[j];
-    const double rvx = vx[i] - vx[j] + (rwy * nz - rwz * ny);
-    const double rvy = vy[i] - vy[j] + (rwz * nx - rwx * nz);
-    const double rvz = vz[i] - vz[j] + (rwx * ny - rwy * nx);
-    const double radius_eff = ri * rad[j] / contact;
-    const double mass_eff = m[i] * m[j] / (m[i] + m[j]);
-    const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass_eff,
-                                         bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
-    // contact area for charge transfer, S = π R* δ with R* = 2 R_eff (docs/model.md §5)
-    area[k] = M_PI * 2 * radius_eff * overlap;
-    if (area_before == 0) {
-      ++collisions_.count[kBeadBead];
-      collisions_.impact_speed_sum[kBeadBead] += rvx * nx + rvy * ny + rvz * nz;
-    }
-    if (charging_) exchange_pair_charge(i, j, nx, ny, nz, dist, overlap, area[k] - area_before);
-    fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
-    fx[j] -= f.fx; fy[j] -= f.fy; fz[j] -= f.fz;
-    // torque = (R n̂) × F_t, the same sense on both beads
-    const double cx = ny * f.tz - nz * f.ty, cy = nz * f.tx - nx * f.tz, cz = nx * f.ty - ny * f.tx;
-    tx[i] += ri * cx; ty[i] += ri * cy; tz[i] += ri * cz;
-    tx[j] += rad[j] * cx; ty[j] += rad[j] * cy; tz[j] += rad[j] * cz;
+    const Contact contact = bead_contact(beads_, i, j, dx, dy, dz, std::sqrt(dist2));
+    const ContactForce f = hertz_mindlin(contact, bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
+    const double area_growth = exchange_.record_contact(contact, area[k], kBeadBead);
+    if (charging_) exchange_.at_pair(beads_, field_, plate, contact, i, j, area_growth);
+    add_pair_force(i, j, contact, f);
   }
 }
 
-void DemSystem::wall_forces() {
+void DemSystem::wall_contacts() {
   const int n = static_cast<int>(beads_.size());
   const double* x = beads_.x.data(); const double* y = beads_.y.data(); const double* z = beads_.z.data();
-  const double* vx = beads_.vx.data(); const double* vy = beads_.vy.data(); const double* vz = beads_.vz.data();
-  const double* wx = beads_.wx.data(); const double* wy = beads_.wy.data(); const double* wz = beads_.wz.data();
-  const double* rad = beads_.radius.data(); const double* m = beads_.mass.data();
-  double* fx = beads_.fx.data(); double* fy = beads_.fy.data(); double* fz = beads_.fz.data();
-  double* tx = beads_.tx.data(); double* ty = beads_.ty.data(); double* tz = beads_.tz.data();
+  const double* rad = beads_.radius.data();
   const double zp = plate_.displacement, vp = plate_.velocity;
   const double lid_z = zp + box_.lid_height;
 
@@ -250,137 +240,27 @@ void DemSystem::wall_forces() {
 
     for (int w = 0; w < kWallCount; ++w) {
       double& area = wall_slots_.contact_area[w][i];
-      if (overlap[w] <= 0) {
-        if (area != 0) {
-          wall_slots_.xi_x[w][i] = wall_slots_.xi_y[w][i] = wall_slots_.xi_z[w][i] = 0;
-          area = 0;
-        }
+      double &xi_x = wall_slots_.xi_x[w][i], &xi_y = wall_slots_.xi_y[w][i], &xi_z = wall_slots_.xi_z[w][i];
+      if (overlap[w] <= 0) {  // apart: an episode that ended forgets its spring
+        if (area != 0) xi_x = xi_y = xi_z = area = 0;
         continue;
       }
-      const double nx = wnx[w], ny = wny[w], nz = wnz[w];
-      // contact point velocity of the bead against the wall (which moves with the plate along z)
-      const double rwx = ri * wx[i], rwy = ri * wy[i], rwz = ri * wz[i];
-      const double rvx = vx[i] + (rwy * nz - rwz * ny);
-      const double rvy = vy[i] + (rwz * nx - rwx * nz);
-      const double rvz = vz[i] - vp + (rwx * ny - rwy * nx);
-      // a flat wall: R_eff = R_i; a curved side wall (a cross-check probe): R_i R_w / (R_i + R_w)
-      const double rw = w == kSideWall ? box_.side_contact_radius : 0.0;
-      const double radius_eff = rw == 0 ? ri : ri * rw / (ri + rw);
-      const ContactForce f =
-          hertz_mindlin(overlap[w], nx, ny, nz, rvx, rvy, rvz, radius_eff, m[i], bead_wall_, dt_,
-                        wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
-      const double area_before = area;
-      area = M_PI * 2 * ri * overlap[w];
-      if (area_before == 0) {
-        ++collisions_.count[1 + w];
-        collisions_.impact_speed_sum[1 + w] += rvx * nx + rvy * ny + rvz * nz;
-      }
-      if (charging_) exchange_wall_charge(i, w, nx, ny, nz, overlap[w], area - area_before);
-      fx[i] += f.fx; fy[i] += f.fy; fz[i] += f.fz;
-      tx[i] += ri * (ny * f.tz - nz * f.ty);
-      ty[i] += ri * (nz * f.tx - nx * f.tz);
-      tz[i] += ri * (nx * f.ty - ny * f.tx);
+      // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
+      const double wall_radius = w == kSideWall ? box_.side_contact_radius : 0.0;
+      const Contact contact = wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius);
+      const ContactForce f = hertz_mindlin(contact, bead_wall_, dt_, xi_x, xi_y, xi_z);
+      const double area_growth = exchange_.record_contact(contact, area, wall_contact_type(w));
+      if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);
+      add_wall_force(i, contact, f);
     }
   }
 }
 
-// The optional applied fields at the contact point c = x_i + (R_i − δ/2) n̂, along n̂.
-double DemSystem::applied_normal_at_contact(int i, double nx, double ny, double nz, double overlap) const {
-  const Beads& b = beads_;
-  const double reach = b.radius[i] - 0.5 * overlap;
-  double ax = 0, ay = 0, az = 0;
-  add_applied_field(b.x[i] + reach * nx, b.y[i] + reach * ny, b.z[i] + reach * nz, ax, ay, az);
-  return ax * nx + ay * ny + az * nz;
-}
-
-// Field component along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ from all charges but i and j,
-// plus the optional applied fields at c.
-double DemSystem::others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const {
-  const Beads& b = beads_;
-  const double reach = b.radius[i] - 0.5 * overlap;
-  const double cx = b.x[i] + reach * nx, cy = b.y[i] + reach * ny, cz = b.z[i] + reach * nz;
-  const double applied = applied_.active() ? applied_normal_at_contact(i, nx, ny, nz, overlap) : 0.0;
-  if (reference_field_) {
-    double ex, ey, ez;
-    field_at_point(b, cx, cy, cz, i, j, ex, ey, ez);
-    return ex * nx + ey * ny + ez * nz + applied;
-  }
-  // production: the others' field at x_i (from the field solver, minus j's own share) stands for the
-  // field at c, one radius away; the two bodies in contact, which dominate, are exact below
-  double e = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz + applied;
-  if (j >= 0) {
-    const double dx = b.x[i] - b.x[j], dy = b.y[i] - b.y[j], dz = b.z[i] - b.z[j];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    e -= kCoulombConstant * b.charge[j] * (dx * nx + dy * ny + dz * nz) / (r2 * std::sqrt(r2));
-  }
-  return e;
-}
-
-void DemSystem::exchange_pair_charge(int i, int j, double nx, double ny, double nz, double dist, double overlap,
-                                     double area_growth) {
-  double* q = beads_.charge.data();
-  double dq;
-  if (area_growth > 0) {
-    // field at c along n̂: the others, plus i (+k q_i/|c − x_i|²) and j (−k q_j/|c − x_j|²)
-    const double to_i = beads_.radius[i] - 0.5 * overlap, to_j = dist - to_i;
-    double field_normal;
-    if (reference_field_) {
-      field_normal = others_field_normal(i, j, nx, ny, nz, overlap) +
-                     kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
-    } else {
-      // the solver's E at x_i holds j's −k q_j n̂/dist² already: take it out, put j in at c, add i;
-      // one division for all three (this runs for every loading contact at every step)
-      const double inv_ij = 1.0 / (to_i * to_j * dist);
-      const double inv_i = inv_ij * to_j * dist, inv_j = inv_ij * to_i * dist, inv_d = inv_ij * to_i * to_j;
-      field_normal = field_.ex[i] * nx + field_.ey[i] * ny + field_.ez[i] * nz +
-                     kCoulombConstant * (q[j] * (inv_d * inv_d - inv_j * inv_j) + q[i] * inv_i * inv_i);
-      if (applied_.active()) field_normal += applied_normal_at_contact(i, nx, ny, nz, overlap);
-    }
-    dq = law_.transfer(area_growth, 0.0, field_normal);  // glass–glass: no contact potential
-    collisions_.transferred[kBeadBead] += std::abs(dq);
-  } else if (area_growth < 0) {
-    dq = law_.relaxation(q[i], q[j]);
-    collisions_.relaxed[kBeadBead] += std::abs(dq);
-  } else {
-    return;
-  }
-  q[i] += dq;
-  q[j] -= dq;
-}
-
-void DemSystem::exchange_wall_charge(int i, int wall, double nx, double ny, double nz, double overlap,
-                                     double area_growth) {
-  double* q = beads_.charge.data();
-  double dq;
-  if (area_growth > 0) {
-    const double to_i = beads_.radius[i] - 0.5 * overlap;
-    const double field_normal =
-        others_field_normal(i, -1, nx, ny, nz, overlap) + kCoulombConstant * q[i] / (to_i * to_i);
-    dq = law_.transfer(area_growth, wall_potential_, field_normal);
-    collisions_.transferred[1 + wall] += dq;
-  } else if (area_growth < 0) {
-    dq = law_.relaxation(q[i], 0.0);
-    collisions_.relaxed[1 + wall] += dq;
-  } else {
-    return;
-  }
-  q[i] += dq;
-  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
-  const double add = -dq - wall_charge_error_[wall];
-  const double total = wall_charge_[wall] + add;
-  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
-  wall_charge_[wall] = total;
-}
-
-void DemSystem::set_reference_field(bool on) {
-  reference_field_ = on;
-  field_.set_reference(on);
-}
+void DemSystem::set_reference_field(bool on) { field_.set_reference(on); }
 
 void DemSystem::reset_charges(double initial_charge) {
   for (double& q : beads_.charge) q = initial_charge;
-  for (int w = 0; w < kWallCount; ++w) wall_charge_[w] = wall_charge_error_[w] = 0;
-  collisions_ = CollisionCounters();
+  exchange_.reset();
   field_.reset();
   forces_current_ = false;
 }
@@ -399,7 +279,7 @@ void DemSystem::coulomb_forces() {
     fy[i] += q[i] * ey[i];
     fz[i] += q[i] * ez[i];
   }
-  if (!applied_.active()) return;
+  if (!field_.applied_active()) return;
   const Beads& b = beads_;
   for (std::size_t i = 0; i < n; ++i) {
     double ax = 0, ay = 0, az = 0;

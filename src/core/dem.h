@@ -1,5 +1,7 @@
-// The vibrated bed's mechanics (docs/model.md §1–3): beads, walls moving with the shaker, Hertz–Mindlin
-// contacts, velocity Verlet. No ROS here.
+// The vibrated bed (docs/model.md): beads in a box moving with the shaker (§1, §3), Hertz–Mindlin contacts
+// (§2, contact_law.h), the field (§4, field.h) and the charge exchange at contacts (§5–6,
+// charge_exchange.h), advanced by velocity Verlet. DemSystem holds the state and runs the step; each law
+// lives in its own file. No ROS here.
 #pragma once
 
 #include <array>
@@ -7,30 +9,16 @@
 #include <iosfwd>
 #include <vector>
 
-#include "core/applied_field.h"
 #include "core/beads.h"
-#include "core/charging.h"
+#include "core/charge_exchange.h"
 #include "core/config.h"
-#include "core/field.h"
+#include "core/contact.h"
 #include "core/contact_law.h"
+#include "core/field.h"
 #include "core/neighbour_list.h"
 #include "core/shaker.h"
 
 namespace tribo {
-
-enum Wall : int { kPlate = 0, kSideWall = 1, kLid = 2, kWallCount = 3 };
-
-// Contact types of the collision bookkeeping (docs/model.md §6): bead–bead, then one per wall.
-enum ContactType : int { kBeadBead = 0, kBeadPlate = 1, kBeadSideWall = 2, kBeadLid = 3, kContactTypes = 4 };
-
-// Cumulative since the start (windows are differences of two snapshots). A collision is one
-// contiguous overlap episode, counted when it begins.
-struct CollisionCounters {
-  std::uint64_t count[kContactTypes] = {};
-  double impact_speed_sum[kContactTypes] = {};  // m/s, normal approach speed at first contact
-  double transferred[kContactTypes] = {};       // C onto the bead (bead–bead: |Δq| moved between them)
-  double relaxed[kContactTypes] = {};           // C onto the bead (bead–bead: |Δq| moved between them)
-};
 
 // The box: a plate at z_p(t), a coaxial cylinder and an optional lid, all moving with the plate.
 struct Box {
@@ -55,7 +43,9 @@ class DemSystem {
   void add_bead(double x, double y, double z, double radius);
   void reset_contacts();  // forget all contact history (e.g. after moving beads by hand)
 
-  void step();  // one velocity-Verlet step of dt
+  // One velocity-Verlet step of dt: half kick, drift, the plate to t + dt, the forces of the new state
+  // (compute_forces), half kick.
+  void step();
   void run(std::uint64_t steps) {
     for (std::uint64_t s = 0; s < steps; ++s) step();
   }
@@ -82,7 +72,7 @@ class DemSystem {
 
   // Charging (docs/model.md §5) and the field (§4)
   bool charging_enabled() const { return charging_; }
-  const double* wall_charge() const { return wall_charge_; }  // C, plate, side wall, lid accounts
+  const double* wall_charge() const { return exchange_.wall_charge(); }  // C, plate, side wall, lid accounts
   void set_charging(bool on) { charging_ = on; forces_current_ = false; }
   // Switches the field between the reference path (direct sum every step and at every contact) and
   // the production path, between steps (the bench times the reference on a warmed-up bed).
@@ -90,13 +80,13 @@ class DemSystem {
   // Every bead to q0, the wall accounts and collision counters to zero (the state at t = 0, §8).
   void reset_charges(double initial_charge);
   double bead_charge() const;                                 // C, Σ q_i
-  const CollisionCounters& collisions() const { return collisions_; }
+  const CollisionCounters& collisions() const { return exchange_.counters(); }
   const FieldSolver& field() const { return field_; }
   FieldSolver& field() { return field_; }
-  const ChargingLaw& charging_law() const { return law_; }
+  const ChargingLaw& charging_law() const { return exchange_.law(); }
   // The optional fields (plate disc, external) at a point, V/m, added to e; for tests and the tools.
   void add_applied_field(double x, double y, double z, double& ex, double& ey, double& ez) const {
-    applied_.add(x, y, z, plate_.displacement, wall_charge_[kPlate], ex, ey, ez);
+    field_.add_applied(x, y, z, exchange_.plate(plate_.displacement), ex, ey, ez);
   }
 
   // The full state (time, beads, charges, wall accounts, collision counters, contact history, drives)
@@ -116,8 +106,13 @@ class DemSystem {
 
  private:
   void compute_forces();
-  void pair_forces();
-  void wall_forces();
+  void gravity_forces();  // §1: F = m g, torques zero
+  void pair_contacts();   // §2 and §5–6 at every bead–bead contact
+  void wall_contacts();   // the same at the plate, the side wall and the lid
+  void coulomb_forces();  // §4: F = q E at the centres
+  // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
+  void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);
+  void add_wall_force(int i, const Contact& contact, const ContactForce& force);
 
   Beads beads_;
   Box box_;
@@ -130,23 +125,9 @@ class DemSystem {
   double max_radius_;    // m, sets the neighbour cut-off
   bool lists_current_ = false;
   std::vector<int> candidates_;  // pair slots that touch, found per step (reused, grows only)
-  // charging
   bool charging_ = false;
-  bool reference_field_ = false;
-  ChargingLaw law_;
-  double wall_potential_ = 0;  // V, (φ_box − φ_bead)/e: positive charges the bead positive
   FieldSolver field_;
-  AppliedField applied_;  // optional plate-disc and external fields
-  double wall_charge_[kWallCount] = {0, 0, 0};
-  // Kahan compensation of the wall accounts: they take millions of tiny increments on a large total
-  double wall_charge_error_[kWallCount] = {0, 0, 0};
-  CollisionCounters collisions_;
-  void coulomb_forces();
-  double others_field_normal(int i, int j, double nx, double ny, double nz, double overlap) const;
-  double applied_normal_at_contact(int i, double nx, double ny, double nz, double overlap) const;
-  void exchange_pair_charge(int i, int j, double nx, double ny, double nz, double dist, double overlap,
-                            double area_growth);
-  void exchange_wall_charge(int i, int wall, double nx, double ny, double nz, double overlap, double area_growth);
+  ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters
   double time_ = 0;
   std::uint64_t steps_ = 0;
   PlateState plate_;

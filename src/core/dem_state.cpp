@@ -13,7 +13,9 @@
 namespace tribo {
 namespace {
 
-constexpr const char* kMagic = "tribo_rig_checkpoint 1";
+// Version 2 dropped a never-written per-pair "charge moved" value; version 1 files still load.
+constexpr const char* kMagic = "tribo_rig_checkpoint 2";
+constexpr const char* kMagicVersion1 = "tribo_rig_checkpoint 1";
 
 void put(std::ostream& out, const char* name, const double* v, std::size_t n) {
   out << name << ' ' << n << '\n';
@@ -58,24 +60,25 @@ void DemSystem::save(std::ostream& out) const {
   put(out, "tx", b.tx); put(out, "ty", b.ty); put(out, "tz", b.tz);
   put(out, "built_x", neighbours_.built_x()); put(out, "built_y", neighbours_.built_y());
   put(out, "built_z", neighbours_.built_z());
-  put(out, "wall_charge", wall_charge_, kWallCount);
-  put(out, "wall_charge_error", wall_charge_error_, kWallCount);
+  put(out, "wall_charge", exchange_.wall_charge(), kWallCount);
+  put(out, "wall_charge_error", exchange_.wall_charge_compensation(), kWallCount);
+  const CollisionCounters& collisions = exchange_.counters();
   std::vector<double> counters;
   for (int t = 0; t < kContactTypes; ++t)
-    counters.insert(counters.end(), {static_cast<double>(collisions_.count[t]), collisions_.impact_speed_sum[t],
-                                     collisions_.transferred[t], collisions_.relaxed[t]});
+    counters.insert(counters.end(), {static_cast<double>(collisions.count[t]), collisions.impact_speed_sum[t],
+                                     collisions.transferred[t], collisions.relaxed[t]});
   put(out, "collisions", counters);
   for (int w = 0; w < kWallCount; ++w) {
     put(out, "wall_xi_x", wall_slots_.xi_x[w]); put(out, "wall_xi_y", wall_slots_.xi_y[w]);
     put(out, "wall_xi_z", wall_slots_.xi_z[w]); put(out, "wall_area", wall_slots_.contact_area[w]);
   }
-  // pair contact history: i, j, ξ, S, charge moved, for the pairs in contact
+  // pair contact history: i, j, ξ, S, for the pairs in contact
   std::vector<double> pairs;
   const PairSlots& s = neighbours_.slots;
   for (std::size_t k = 0; k < neighbours_.pair_count(); ++k) {
     if (s.contact_area[k] == 0 && s.xi_x[k] == 0 && s.xi_y[k] == 0 && s.xi_z[k] == 0) continue;
     pairs.insert(pairs.end(), {static_cast<double>(neighbours_.owner[k]), static_cast<double>(neighbours_.neighbour[k]),
-                               s.xi_x[k], s.xi_y[k], s.xi_z[k], s.contact_area[k], s.charge_moved[k]});
+                               s.xi_x[k], s.xi_y[k], s.xi_z[k], s.contact_area[k]});
   }
   put(out, "pair_contacts", pairs);
   std::vector<double> drives;
@@ -89,7 +92,9 @@ void DemSystem::save(std::ostream& out) const {
 void DemSystem::restore(std::istream& in) {
   std::string line;
   std::getline(in, line);
-  if (line != kMagic) throw std::runtime_error("checkpoint: not a tribo_rig checkpoint (first line '" + line + "')");
+  if (line != kMagic && line != kMagicVersion1)
+    throw std::runtime_error("checkpoint: not a tribo_rig checkpoint (first line '" + line + "')");
+  const std::size_t per_pair = line == kMagicVersion1 ? 7 : 6;  // i, j, ξ, S (version 1: and a zero)
   const std::vector<double> header = take(in, "time_steps_beads", 3);
   const std::size_t n = static_cast<std::size_t>(header[2]);
   std::vector<double> x = take(in, "x", n), y = take(in, "y", n), z = take(in, "z", n);
@@ -112,7 +117,7 @@ void DemSystem::restore(std::istream& in) {
   const std::vector<double> drives = take(in, "drives");
   std::string end;
   if (!(in >> end) || end != "end") throw std::runtime_error("checkpoint: missing 'end' (file cut short?)");
-  if (pairs.size() % 7 || drives.size() % 6) throw std::runtime_error("checkpoint: malformed contact or drive records");
+  if (pairs.size() % per_pair || drives.size() % 6) throw std::runtime_error("checkpoint: malformed contact or drive records");
 
   beads_ = Beads();
   max_radius_ = 0;
@@ -133,28 +138,29 @@ void DemSystem::restore(std::istream& in) {
   neighbours_.rebuild(built);
   lists_current_ = true;
   wall_slots_ = wall_slots;
-  for (std::size_t p = 0; p < pairs.size(); p += 7) {
+  for (std::size_t p = 0; p < pairs.size(); p += per_pair) {
     const int i = static_cast<int>(pairs[p]), j = static_cast<int>(pairs[p + 1]);
     bool found = false;
     for (std::size_t k = 0; k < neighbours_.pair_count() && !found; ++k) {
       if (neighbours_.owner[k] != i || neighbours_.neighbour[k] != j) continue;
       PairSlots& s = neighbours_.slots;
       s.xi_x[k] = pairs[p + 2]; s.xi_y[k] = pairs[p + 3]; s.xi_z[k] = pairs[p + 4];
-      s.contact_area[k] = pairs[p + 5]; s.charge_moved[k] = pairs[p + 6];
+      s.contact_area[k] = pairs[p + 5];
       found = true;
     }
     if (!found) throw std::runtime_error("checkpoint: contact " + std::to_string(i) + "-" + std::to_string(j) +
                                          " is not a neighbour pair of the saved positions");
   }
   for (int w = 0; w < kWallCount; ++w) {
-    wall_charge_[w] = walls[w];
-    wall_charge_error_[w] = wall_errors[w];
+    exchange_.wall_charge_accounts()[w] = walls[w];
+    exchange_.wall_charge_compensation()[w] = wall_errors[w];
   }
+  CollisionCounters& restored = exchange_.counters();
   for (int t = 0; t < kContactTypes; ++t) {
-    collisions_.count[t] = static_cast<std::uint64_t>(counters[4 * t]);
-    collisions_.impact_speed_sum[t] = counters[4 * t + 1];
-    collisions_.transferred[t] = counters[4 * t + 2];
-    collisions_.relaxed[t] = counters[4 * t + 3];
+    restored.count[t] = static_cast<std::uint64_t>(counters[4 * t]);
+    restored.impact_speed_sum[t] = counters[4 * t + 1];
+    restored.transferred[t] = counters[4 * t + 2];
+    restored.relaxed[t] = counters[4 * t + 3];
   }
   shaker_ = ShakerMotion();
   for (std::size_t d = 0; d < drives.size(); d += 6)

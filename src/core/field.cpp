@@ -2,141 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
-#include <mutex>
-#include <thread>
+
+#include "core/charging.h"
 
 #include "core/charging.h"
 
 namespace tribo {
 
 namespace {
-
-// Lanes partial sums per target, each over a fixed subset of j and added in a fixed order at the end:
-// the compiler vectorises across lanes (no reordering of any one sum), so the result is the same on
-// every run and on one thread or two. i's own term (r² = 0) is masked, keeping the loop branch-free.
-template <class Real, std::size_t Lanes>
-void lane_sum(const Real* __restrict x, const Real* __restrict y, const Real* __restrict z,
-              const Real* __restrict q, std::size_t n, double* __restrict ex, double* __restrict ey,
-              double* __restrict ez, std::size_t first, std::size_t last) {
-  const std::size_t blocked = n - n % Lanes;
-  for (std::size_t i = first; i < last; ++i) {
-    const Real xi = x[i], yi = y[i], zi = z[i];
-    Real sx[Lanes] = {}, sy[Lanes] = {}, sz[Lanes] = {};
-    auto term = [&](std::size_t j, std::size_t l) {
-      const Real dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const Real r2 = dx * dx + dy * dy + dz * dz;
-      const Real safe = r2 > 0 ? r2 : Real(1);
-      const Real w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : Real(0);
-      sx[l] += w * dx;
-      sy[l] += w * dy;
-      sz[l] += w * dz;
-    };
-    for (std::size_t j0 = 0; j0 < blocked; j0 += Lanes)
-      for (std::size_t l = 0; l < Lanes; ++l) term(j0 + l, l);
-    for (std::size_t j = blocked; j < n; ++j) term(j, j - blocked);
-    double tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = 0; l < Lanes; ++l) {
-      tx += sx[l];
-      ty += sy[l];
-      tz += sz[l];
-    }
-    ex[i] = kCoulombConstant * tx;
-    ey[i] = kCoulombConstant * ty;
-    ez[i] = kCoulombConstant * tz;
-  }
-}
-
-}  // namespace
-
-void direct_field(const Beads& b, double* ex, double* ey, double* ez, std::size_t first, std::size_t last) {
-  lane_sum<double, 8>(b.x.data(), b.y.data(), b.z.data(), b.charge.data(), b.size(), ex, ey, ez, first, last);
-}
-
-void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
-                         double* ey, double* ez, std::size_t first, std::size_t last) {
-  lane_sum<float, 16>(x, y, z, q, n, ex, ey, ez, first, last);
-}
-
-void direct_field(const Beads& b, double* ex, double* ey, double* ez) { direct_field(b, ex, ey, ez, 0, b.size()); }
-
-void field_at_point(const Beads& b, double px, double py, double pz, long skip_a, long skip_b, double& ex,
-                    double& ey, double& ez) {
-  double sx = 0, sy = 0, sz = 0;
-  const long n = static_cast<long>(b.size());
-  for (long j = 0; j < n; ++j) {
-    if (j == skip_a || j == skip_b) continue;
-    const double dx = px - b.x[j], dy = py - b.y[j], dz = pz - b.z[j];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double w = b.charge[j] / (r2 * std::sqrt(r2));
-    sx += w * dx;
-    sy += w * dy;
-    sz += w * dz;
-  }
-  ex = kCoulombConstant * sx;
-  ey = kCoulombConstant * sy;
-  ez = kCoulombConstant * sz;
-}
-
-struct HelperThread::State {
-  std::mutex mutex;
-  std::condition_variable wake, done;
-  Job job = nullptr;
-  void* context = nullptr;
-  bool pending = false, quit = false;
-  std::thread thread;
-};
-
-HelperThread::HelperThread() : state_(new State) {
-  State* s = state_;
-  s->thread = std::thread([s] {
-    std::unique_lock<std::mutex> lock(s->mutex);
-    while (true) {
-      s->wake.wait(lock, [s] { return s->pending || s->quit; });
-      if (s->quit) return;
-      lock.unlock();
-      s->job(s->context);
-      lock.lock();
-      s->pending = false;
-      s->done.notify_one();
-    }
-  });
-}
-
-HelperThread::~HelperThread() {
-  {
-    std::lock_guard<std::mutex> lock(state_->mutex);
-    state_->quit = true;
-  }
-  state_->wake.notify_one();
-  state_->thread.join();
-  delete state_;
-}
-
-void HelperThread::start(Job job, void* context) {
-  {
-    std::lock_guard<std::mutex> lock(state_->mutex);
-    state_->job = job;
-    state_->context = context;
-    state_->pending = true;
-  }
-  state_->wake.notify_one();
-}
-
-void HelperThread::wait() {
-  std::unique_lock<std::mutex> lock(state_->mutex);
-  state_->done.wait(lock, [this] { return !state_->pending; });
-}
-
-namespace {
-
-// the near part's share of a pair at distance r: 1 inside `inner`, 0 beyond `outer`, a smoothstep between
-// (continuous with its slope, so that the far part, 1 − share, changes smoothly as beads move)
-template <class Real>
-inline Real near_share(Real r, Real inner, Real inv_width) {
-  const Real t = std::min(std::max((r - inner) * inv_width, Real(0)), Real(1));  // branch-free: vectorises
-  return Real(1) - t * t * (Real(3) - Real(2) * t);
-}
 
 // out = base + steps × slope
 void extrapolate(std::size_t n, double steps, const double* __restrict base, const double* __restrict slope,
@@ -164,9 +37,9 @@ bool FieldLevel::due(const Beads& b, std::uint64_t step) const {
   const double* __restrict ax = at_x.data();
   const double* __restrict ay = at_y.data();
   const double* __restrict az = at_z.data();
-  const double* __restrict vx = pace_x.data();
-  const double* __restrict vy = pace_y.data();
-  const double* __restrict vz = pace_z.data();
+  const double* __restrict vx = velocity_x.data();
+  const double* __restrict vy = velocity_y.data();
+  const double* __restrict vz = velocity_z.data();
   double misfit2[4] = {};  // four lanes: the sum vectorises, in a fixed order
   const std::size_t blocked = n - n % 4;
   for (std::size_t i0 = 0; i0 < blocked; i0 += 4)
@@ -193,14 +66,14 @@ void FieldLevel::begin(const Beads& b, std::uint64_t step) {
   if (again) {
     const double inv = 1.0 / double(step - last);
     for (std::size_t i = 0; i < n; ++i) {
-      pace_x[i] = (b.x[i] - at_x[i]) * inv;
-      pace_y[i] = (b.y[i] - at_y[i]) * inv;
-      pace_z[i] = (b.z[i] - at_z[i]) * inv;
+      velocity_x[i] = (b.x[i] - at_x[i]) * inv;
+      velocity_y[i] = (b.y[i] - at_y[i]) * inv;
+      velocity_z[i] = (b.z[i] - at_z[i]) * inv;
     }
   } else {
-    pace_x.assign(n, 0.0);
-    pace_y.assign(n, 0.0);
-    pace_z.assign(n, 0.0);
+    velocity_x.assign(n, 0.0);
+    velocity_y.assign(n, 0.0);
+    velocity_z.assign(n, 0.0);
   }
   at_x.assign(b.x.begin(), b.x.end());
   at_y.assign(b.y.begin(), b.y.end());
@@ -240,6 +113,7 @@ void FieldSolver::configure(const FieldSettings& settings) {
   settings_.threads = std::min(2, std::max(1, settings_.threads));
   near_outer_ = settings_.near_radius;
   near_inner_ = 0.5 * settings_.near_radius;
+  near_field_.configure(near_inner_, near_outer_);
   // started here, once, so that no step ever starts a thread
   if (settings_.threads > 1 && !settings_.reference) helper_.start();
   reset();
@@ -259,86 +133,7 @@ void run_half(void* context) {
   direct_field_single(j->x, j->y, j->z, j->q, j->n, j->ex, j->ey, j->ez, j->first, j->last);
 }
 
-struct NearJob {  // the near part for the sorted targets first..last
-  const float *x, *y, *z, *q;  // sorted by cell, relative to the grid's corner, q × 1e10
-  const int *cell_start, *cell_of, *sorted;
-  int nx, ny, nz;
-  float inner, outer, inv_width;
-  double *ex, *ey, *ez;
-  std::size_t first, last;
-};
-
-constexpr std::size_t kNearLanes = 16;
-
-// adds the near part of sources begin..end to a target's lane sums (lane = offset in the range mod
-// lanes). The last block runs whole, its lanes past `end` masked: the sorted arrays carry kNearLanes
-// spare entries, and a scalar remainder would cost more than the block.
-void near_row(const float* __restrict x, const float* __restrict y, const float* __restrict z,
-              const float* __restrict q, std::size_t begin, std::size_t end, float xi, float yi, float zi,
-              float outer2, float inner, float inv_width, float* __restrict sx, float* __restrict sy,
-              float* __restrict sz) {
-  const std::size_t count = end - begin;
-  x += begin;
-  y += begin;
-  z += begin;
-  q += begin;
-  for (std::size_t j0 = 0; j0 < count; j0 += kNearLanes)
-    for (std::size_t l = 0; l < kNearLanes; ++l) {
-      const std::size_t j = j0 + l;
-      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const float r2 = dx * dx + dy * dy + dz * dz;
-      const bool in = (r2 > 0.0f) & (r2 < outer2) & (j < count);  // no &&: a branch would stop the vectoriser
-      const float safe = in ? r2 : 1.0f;
-      const float r = std::sqrt(safe);
-      const float w = in ? q[j] * near_share(r, inner, inv_width) / (safe * r) : 0.0f;
-      sx[l] += w * dx;
-      sy[l] += w * dy;
-      sz[l] += w * dz;
-    }
-}
-
-// Lane sums per target over the 3×3 rows of 3 cells around it (each row contiguous in the sorted
-// order), in a fixed order, as in lane_sum
-void run_near(void* context) {
-  const NearJob& J = *static_cast<const NearJob*>(context);
-  const float outer2 = J.outer * J.outer;
-  for (std::size_t k = J.first; k < J.last; ++k) {
-    const int cell = J.cell_of[k];
-    const int cx = cell % J.nx, cy = (cell / J.nx) % J.ny, cz = cell / (J.nx * J.ny);
-    float sx[kNearLanes] = {}, sy[kNearLanes] = {}, sz[kNearLanes] = {};
-    const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, J.nx - 1);
-    for (int gz = std::max(cz - 1, 0); gz <= std::min(cz + 1, J.nz - 1); ++gz)
-      for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, J.ny - 1); ++gy) {
-        const int row = J.nx * (gy + J.ny * gz);
-        near_row(J.x, J.y, J.z, J.q, J.cell_start[row + x0], J.cell_start[row + x1 + 1], J.x[k], J.y[k], J.z[k],
-                 outer2, J.inner, J.inv_width, sx, sy, sz);
-      }
-    double tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = 0; l < kNearLanes; ++l) {
-      tx += sx[l];
-      ty += sy[l];
-      tz += sz[l];
-    }
-    const int i = J.sorted[k];
-    J.ex[i] = kCoulombConstant * 1e-10 * tx;  // undo the charge scaling
-    J.ey[i] = kCoulombConstant * 1e-10 * ty;
-    J.ez[i] = kCoulombConstant * 1e-10 * tz;
-  }
-}
-
 }  // namespace
-
-void FieldSolver::run_split(void (*job)(void*), void* first, void* second) {
-  HelperThread* helper = helper_.get();
-  if (settings_.threads == 1 || !helper) {
-    job(first);
-    job(second);
-    return;
-  }
-  helper->start(job, second);
-  job(first);
-  helper->wait();
-}
 
 void FieldSolver::load_single(const Beads& b) {
   const std::size_t n = b.size();
@@ -370,7 +165,7 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
   } else {  // two halves of the targets, each E_i summed in the same order as on one thread
     HalfJob second = first;
     second.first = first.last = n / 2;
-    run_split(run_half, &first, &second);
+    run_in_two(helper(), run_half, &first, &second);
   }
   for (std::size_t i = 0; i < n; ++i) {  // undo the charge scaling
     fx[i] *= 1e-10;
@@ -390,64 +185,8 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
 }
 
 void FieldSolver::refresh_near(const Beads& b, std::uint64_t step) {
-  const std::size_t n = b.size();
   near_.begin(b, step);
-  // a cell grid over the beads' bounding box, cells at least near_radius wide (wider when a bead far
-  // from the rest would make the grid much larger than the bed)
-  double lo[3] = {b.x[0], b.y[0], b.z[0]}, hi[3] = {b.x[0], b.y[0], b.z[0]};
-  for (std::size_t i = 0; i < n; ++i) {
-    lo[0] = std::min(lo[0], b.x[i]); hi[0] = std::max(hi[0], b.x[i]);
-    lo[1] = std::min(lo[1], b.y[i]); hi[1] = std::max(hi[1], b.y[i]);
-    lo[2] = std::min(lo[2], b.z[i]); hi[2] = std::max(hi[2], b.z[i]);
-  }
-  double h = near_outer_;
-  int dims[3];
-  for (int grow = 0;; ++grow) {
-    double cells = 1;
-    for (int d = 0; d < 3; ++d) {
-      dims[d] = static_cast<int>((hi[d] - lo[d]) / h) + 1;
-      cells *= dims[d];
-    }
-    if (cells <= std::max(4.0 * double(n), 4096.0)) break;
-    h *= 1.5;
-  }
-  const int ncells = dims[0] * dims[1] * dims[2];
-  // room for the largest grid allowed above, taken once: later refreshes allocate nothing
-  const std::size_t most_cells = static_cast<std::size_t>(std::max(4.0 * double(n), 4096.0)) + 1;
-  cell_start_.reserve(most_cells);
-  cell_fill_.reserve(most_cells);
-  cell_start_.assign(ncells + 1, 0);
-  cell_of_.resize(n);
-  sorted_.resize(n);
-  std::vector<int>& of = cell_of_;  // the cell of bead i
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cx = std::min(dims[0] - 1, static_cast<int>((b.x[i] - lo[0]) / h));
-    const int cy = std::min(dims[1] - 1, static_cast<int>((b.y[i] - lo[1]) / h));
-    const int cz = std::min(dims[2] - 1, static_cast<int>((b.z[i] - lo[2]) / h));
-    of[i] = cx + dims[0] * (cy + dims[1] * cz);
-    ++cell_start_[of[i] + 1];
-  }
-  for (int c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
-  // spare entries for near_row's last block: finite, as masked lanes still multiply them by 0
-  for (auto* v : {&sorted_x_, &sorted_y_, &sorted_z_, &sorted_q_}) v->assign(n + kNearLanes, 0.0f);
-  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) sorted_[cell_fill_[of[i]]++] = static_cast<int>(i);  // by index within a cell
-  sorted_cell_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const int i = sorted_[k];
-    sorted_x_[k] = static_cast<float>(b.x[i] - lo[0]);
-    sorted_y_[k] = static_cast<float>(b.y[i] - lo[1]);
-    sorted_z_[k] = static_cast<float>(b.z[i] - lo[2]);
-    sorted_q_[k] = static_cast<float>(b.charge[i] * 1e10);
-    sorted_cell_[k] = of[i];
-  }
-  NearJob first{sorted_x_.data(), sorted_y_.data(), sorted_z_.data(), sorted_q_.data(), cell_start_.data(),
-                sorted_cell_.data(), sorted_.data(), dims[0], dims[1], dims[2], float(near_inner_),
-                float(near_outer_), float(1.0 / (near_outer_ - near_inner_)), near_.fresh_x.data(),
-                near_.fresh_y.data(), near_.fresh_z.data(), 0, n};
-  NearJob second = first;
-  second.first = first.last = n / 2;
-  run_split(run_near, &first, &second);
+  near_field_.compute(b, helper(), near_.fresh_x.data(), near_.fresh_y.data(), near_.fresh_z.data());
   near_.finish(step);
   ++near_refreshes_;
 }
@@ -600,6 +339,46 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), ex.data());
   extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), ey.data());
   extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), ez.data());
+}
+
+double FieldSolver::applied_normal(const Beads& b, int i, const Contact& contact, const PlateCharge& plate) const {
+  double cx, cy, cz;
+  contact.point(b, i, cx, cy, cz);
+  double ax = 0, ay = 0, az = 0;
+  applied_.add(cx, cy, cz, plate, ax, ay, az);
+  return ax * contact.nx + ay * contact.ny + az * contact.nz;
+}
+
+double FieldSolver::normal_at_contact(const Beads& b, int i, int j, const Contact& contact,
+                                      const PlateCharge& plate) const {
+  const double* q = b.charge.data();
+  const double nx = contact.nx, ny = contact.ny, nz = contact.nz;
+  const double to_i = contact.to_contact;  // |c − x_i|; i's own field at c is +k q_i/to_i² along n̂
+  if (settings_.reference) {
+    double cx, cy, cz;
+    contact.point(b, i, cx, cy, cz);
+    const double applied = applied_.active() ? applied_normal(b, i, contact, plate) : 0.0;
+    double sx, sy, sz;
+    field_at_point(b, cx, cy, cz, i, j, sx, sy, sz);
+    const double others = sx * nx + sy * ny + sz * nz + applied;
+    if (j < 0) return others + kCoulombConstant * q[i] / (to_i * to_i);
+    const double to_j = contact.distance - to_i;  // j's field at c is −k q_j/to_j² along n̂
+    return others + kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
+  }
+  if (j < 0) {
+    const double applied = applied_.active() ? applied_normal(b, i, contact, plate) : 0.0;
+    const double others = ex[i] * nx + ey[i] * ny + ez[i] * nz + applied;
+    return others + kCoulombConstant * q[i] / (to_i * to_i);
+  }
+  // E at x_i holds j's −k q_j n̂/d² already: take it out, put j in at c, add i; one division for all
+  // three (this runs for every loading contact at every step)
+  const double dist = contact.distance, to_j = dist - to_i;
+  const double inv_ij = 1.0 / (to_i * to_j * dist);
+  const double inv_i = inv_ij * to_j * dist, inv_j = inv_ij * to_i * dist, inv_d = inv_ij * to_i * to_j;
+  double field_normal = ex[i] * nx + ey[i] * ny + ez[i] * nz +
+                        kCoulombConstant * (q[j] * (inv_d * inv_d - inv_j * inv_j) + q[i] * inv_i * inv_i);
+  if (applied_.active()) field_normal += applied_normal(b, i, contact, plate);
+  return field_normal;
 }
 
 }  // namespace tribo

@@ -1,67 +1,21 @@
-// The electrostatic field of the bead charges (docs/model.md §4): point charges, all pairs, no cut-off.
+// The electrostatic field (docs/model.md §4) the simulation uses: at the bead centres for the Coulomb
+// forces, and at a contact point for the charge exchange (§5). The reference path is the direct sum
+// (direct_sum.h); the production path is the multi-rate solver below, with the near part of a large bed
+// from near_field.h. The optional applied fields (applied_field.h) are part of it.
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
+#include "core/applied_field.h"
 #include "core/beads.h"
+#include "core/contact.h"
+#include "core/direct_sum.h"
 #include "core/field_settings.h"
+#include "core/helper_thread.h"
+#include "core/near_field.h"
 
 namespace tribo {
-
-// Reference: E_i = k Σ_{j≠i} q_j (x_i − x_j)/|x_i − x_j|³ for every bead, by direct summation.
-// `first`..`last` selects the beads i to compute (for splitting the work); sources are all beads.
-void direct_field(const Beads& beads, double* ex, double* ey, double* ez, std::size_t first, std::size_t last);
-void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
-
-// The same sum in single precision (16 lanes), for the production path's refreshes: its rounding
-// (about 1e-6 of |E|) is far below docs/model.md's 1e-3 bound, and it runs twice as fast. Positions and
-// charges come in as float arrays of n beads; E goes out in double.
-void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
-                         double* ey, double* ez, std::size_t first, std::size_t last);
-
-// E at a point from all beads except `skip_a` and `skip_b` (−1: none).
-void field_at_point(const Beads& beads, double x, double y, double z, long skip_a, long skip_b, double& ex,
-                    double& ey, double& ez);
-
-// Runs one job on a second thread, started once and reused: a refresh every few steps must not start a
-// thread (that allocates) nor pay its start-up.
-class HelperThread {
- public:
-  using Job = void (*)(void* context);
-  HelperThread();
-  ~HelperThread();
-  HelperThread(const HelperThread&) = delete;
-  HelperThread& operator=(const HelperThread&) = delete;
-  void start(Job job, void* context);  // returns at once; the job runs on the helper
-  void wait();                         // until the job started last has finished
-
- private:
-  struct State;
-  State* state_;
-};
-
-// Owns a HelperThread, if any; a copy gets a helper of its own (a thread cannot be shared), so that
-// the classes holding one can keep their default copies.
-class HelperHandle {
- public:
-  HelperHandle() = default;
-  HelperHandle(const HelperHandle& o) : thread_(o.thread_ ? std::make_unique<HelperThread>() : nullptr) {}
-  HelperHandle& operator=(const HelperHandle& o) {
-    if (this != &o && bool(o.thread_) != bool(thread_)) thread_ = o.thread_ ? std::make_unique<HelperThread>() : nullptr;
-    return *this;
-  }
-  HelperHandle(HelperHandle&&) noexcept = default;
-  HelperHandle& operator=(HelperHandle&&) noexcept = default;
-  void start() {
-    if (!thread_) thread_ = std::make_unique<HelperThread>();
-  }
-  HelperThread* get() const { return thread_.get(); }
-
- private:
-  std::unique_ptr<HelperThread> thread_;
-};
 
 // One rate of the multi-rate field: a part of E refreshed at once and extrapolated linearly in time
 // between refreshes, plus the exact field of the charge moved since.
@@ -71,7 +25,7 @@ struct FieldLevel {
   std::vector<double> fresh_x, fresh_y, fresh_z;  // V/m: a refresh being made
   std::vector<double> held_q;                     // C, the charges the level holds
   std::vector<double> at_x, at_y, at_z;           // m, positions at the last refresh
-  std::vector<double> pace_x, pace_y, pace_z;     // m per step, their change between the last two
+  std::vector<double> velocity_x, velocity_y, velocity_z;  // m per step, from the last two refreshes
   std::uint64_t last = 0, next = 0;               // steps
   bool have_one = false, have_slope = false;
   int interval = 1;
@@ -99,6 +53,10 @@ struct FieldLevel {
 class FieldSolver {
  public:
   void configure(const FieldSettings& settings);
+  // The optional fields (a charged plate as a disc of the box's radius, an external field), off by default.
+  void configure_applied(bool plate_disc, const std::array<double, 3>& external, double box_radius) {
+    applied_.configure(plate_disc, external, box_radius);
+  }
   // The field at step `step` for the current positions and charges.
   void update(const Beads& beads, std::uint64_t step);
   void reset() {
@@ -111,7 +69,19 @@ class FieldSolver {
     reset();
   }
 
-  std::vector<double> ex, ey, ez;  // V/m, at the bead centres
+  std::vector<double> ex, ey, ez;  // V/m, at the bead centres, from the bead charges
+
+  // E_c · n̂, V/m: the field along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ of bead i with bead j
+  // (j < 0: a wall), from every charge (i and j included) and the applied fields: what drives the transfer
+  // (docs/model.md §5). Reference: the direct sum at c. Production: the others' field at x_i, from the
+  // solver, stands for theirs at c, one radius away; the two bodies in contact, which dominate, are exact.
+  double normal_at_contact(const Beads& beads, int i, int j, const Contact& contact, const PlateCharge& plate) const;
+  // The applied fields at a point, V/m, added to e.
+  void add_applied(double x, double y, double z, const PlateCharge& plate, double& ex, double& ey, double& ez) const {
+    applied_.add(x, y, z, plate, ex, ey, ez);
+  }
+  bool applied_active() const { return applied_.active(); }
+  bool reference() const { return settings_.reference; }
   std::uint64_t refreshes() const { return refreshes_; }            // all-pairs sums
   std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
   std::uint64_t moved_sources() const { return moved_sources_; }    // beads whose moved charge was added
@@ -125,13 +95,16 @@ class FieldSolver {
   void add_moved_charges(const Beads& beads);
   void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near);
   void load_single(const Beads& beads);
-  void run_split(void (*job)(void*), void* first, void* second);
+  HelperThread* helper() const { return settings_.threads > 1 ? helper_.get() : nullptr; }
   void combine(std::uint64_t step);
+  double applied_normal(const Beads& beads, int i, const Contact& contact, const PlateCharge& plate) const;
 
   FieldSettings settings_;
   bool split_ = false;
   double near_inner_ = 0, near_outer_ = 0;  // m, the smoothstep's ends
   FieldLevel far_, near_;                   // without a split, far_ is the whole field
+  NearField near_field_;                    // the near part's sums
+  AppliedField applied_;
   // both levels' sum as one linear function of the step, E = base + (step − since) slope, remade at
   // every refresh: each step reads two arrays per component
   std::vector<double> total_base_x_, total_base_y_, total_base_z_, total_slope_x_, total_slope_y_, total_slope_z_;
@@ -139,9 +112,6 @@ class FieldSolver {
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
   std::vector<float> single_x_, single_y_, single_z_, single_q_;  // the beads, for the sums
   std::vector<double> all_x_, all_y_, all_z_;                     // V/m, the whole field at a refresh
-  // the near part's cell grid: beads sorted by cell (x fastest), each cell's first sorted bead
-  std::vector<int> cell_start_, cell_fill_, cell_of_, sorted_, sorted_cell_;
-  std::vector<float> sorted_x_, sorted_y_, sorted_z_, sorted_q_;
   HelperHandle helper_;  // copies get a helper thread of their own
 };
 

@@ -6,7 +6,7 @@
 namespace tribo {
 
 void PairSlots::resize(std::size_t n) {
-  for (auto* v : {&xi_x, &xi_y, &xi_z, &contact_area, &charge_moved}) {
+  for (auto* v : {&xi_x, &xi_y, &xi_z, &contact_area}) {
     if (n > v->capacity()) v->reserve(n + n / 2);  // headroom: rebuilds rarely allocate
     v->resize(n);
   }
@@ -17,13 +17,11 @@ void PairSlots::copy_slot(const PairSlots& o, std::size_t from, std::size_t to) 
   xi_y[to] = o.xi_y[from];
   xi_z[to] = o.xi_z[from];
   contact_area[to] = o.contact_area[from];
-  charge_moved[to] = o.charge_moved[from];
 }
 
 void PairSlots::clear_slot(std::size_t to) {
   xi_x[to] = xi_y[to] = xi_z[to] = 0;
   contact_area[to] = 0;
-  charge_moved[to] = 0;
 }
 
 void NeighbourList::configure(double max_radius, double skin, double box_radius) {
@@ -68,38 +66,21 @@ void NeighbourList::rebuild(const Beads& b) {
   const double lo = -box_radius_ - cutoff_;
   const int nxy = std::max(1, static_cast<int>(std::floor(2 * (box_radius_ + cutoff_) / cutoff_)));
   const int nz = std::max(1, std::min(4096, static_cast<int>(std::floor((zmax - zmin) / cutoff_)) + 1));
-  const double inv = 1.0 / cutoff_;
-  auto cell_index = [&](double v, double origin, int count) {
-    int c = static_cast<int>(std::floor((v - origin) * inv));
-    return std::min(std::max(c, 0), count - 1);
-  };
   const int cells = nxy * nxy * nz;
-  cell_of_.resize(n);
   // headroom so that a bed that rises or a list that grows rarely allocates during a run
-  if (static_cast<std::size_t>(cells + 1) > cell_first_.capacity()) {
-    cell_first_.reserve(2 * cells + 64 * nxy * nxy);
-    old_first_.reserve(cell_first_.capacity());
-    first.reserve(cell_first_.capacity());
+  if (static_cast<std::size_t>(cells + 1) > grid_.cell_capacity()) {
+    const std::size_t room = 2 * cells + 64 * nxy * nxy;
+    grid_.reserve(room, n);
+    old_first_.reserve(room);
+    first.reserve(room);
   }
   if (neighbour.capacity() < 16 * static_cast<std::size_t>(n)) {
     neighbour.reserve(16 * static_cast<std::size_t>(n));
     old_neighbour_.reserve(16 * static_cast<std::size_t>(n));
   }
-  cell_first_.assign(cells + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    const int c = (cell_index(b.z[i], zmin, nz) * nxy + cell_index(b.y[i], lo, nxy)) * nxy +
-                  cell_index(b.x[i], lo, nxy);
-    cell_of_[i] = c;
-    ++cell_first_[c + 1];
-  }
-  for (int c = 0; c < cells; ++c) cell_first_[c + 1] += cell_first_[c];
-  cell_beads_.resize(n);
-  {
-    // counting sort of beads into cells (cell_first_ shifted by one while filling)
-    std::vector<int>& fill = old_first_;  // scratch, overwritten below
-    fill.assign(cell_first_.begin(), cell_first_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_beads_[fill[cell_of_[i]]++] = i;
-  }
+  const double origin[3] = {lo, lo, zmin};
+  const int dims[3] = {nxy, nxy, nz};
+  grid_.bin(b.x.data(), b.y.data(), b.z.data(), n, origin, cutoff_, dims);
 
   // keep the old list to carry the contact state over
   std::swap(old_first_, first);
@@ -111,8 +92,8 @@ void NeighbourList::rebuild(const Beads& b) {
   const double cut2 = cutoff_ * cutoff_;
   for (int i = 0; i < n; ++i) {
     first[i] = static_cast<int>(neighbour.size());
-    const int c = cell_of_[i];
-    const int cx = c % nxy, cy = (c / nxy) % nxy, cz = c / (nxy * nxy);
+    int cx, cy, cz;
+    grid_.coordinates(grid_.cell_of(i), cx, cy, cz);
     for (int dz = -1; dz <= 1; ++dz) {
       const int zz = cz + dz;
       if (zz < 0 || zz >= nz) continue;
@@ -122,9 +103,9 @@ void NeighbourList::rebuild(const Beads& b) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = cx + dx;
           if (xx < 0 || xx >= nxy) continue;
-          const int cell = (zz * nxy + yy) * nxy + xx;
-          for (int k = cell_first_[cell]; k < cell_first_[cell + 1]; ++k) {
-            const int j = cell_beads_[k];
+          const int cell = grid_.cell(xx, yy, zz);
+          for (int k = grid_.begin(cell); k < grid_.end(cell); ++k) {
+            const int j = grid_.bead_at(k);
             if (j <= i) continue;
             const double rx = b.x[j] - b.x[i], ry = b.y[j] - b.y[i], rz = b.z[j] - b.z[i];
             if (rx * rx + ry * ry + rz * rz < cut2) {

@@ -1,4 +1,4 @@
-// Neighbour search: a cell grid builds a half Verlet list (j > i) with a skin; the list is rebuilt
+// Neighbour search: a cell grid (cell_grid.h) builds a half Verlet list (j > i) with a skin; the list is rebuilt
 // when a bead has moved more than half the skin. Per-pair contact state (the tangential spring, the
 // last contact area) lives in slots parallel to the list and is carried across rebuilds.
 #pragma once
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/beads.h"
+#include "core/cell_grid.h"
 
 namespace tribo {
 
@@ -14,7 +15,6 @@ namespace tribo {
 struct PairSlots {
   std::vector<double> xi_x, xi_y, xi_z;  // tangential spring history, m
   std::vector<double> contact_area;      // S at the last step, m² (0: not in contact)
-  std::vector<double> charge_moved;      // charge moved i→j in the current episode, C (bookkeeping)
 
   void resize(std::size_t n);
   std::size_t size() const { return xi_x.size(); }
@@ -49,8 +49,7 @@ class NeighbourList {
   double cutoff_ = 0, skin_ = 0, box_radius_ = 0;
   std::uint64_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;  // positions at the last build
-  // grid (reused between builds: grows, never shrinks)
-  std::vector<int> cell_of_, cell_first_, cell_beads_;
+  CellGrid grid_;  // reused between builds: grows, never shrinks
   // the previous list, to carry the slots over
   std::vector<int> old_first_, old_neighbour_;
   PairSlots old_slots_;

@@ -50,6 +50,48 @@ TEST(CheckpointTest, ChargesAndWallAccountsSurviveTheRoundTrip) {
   EXPECT_GT(back.bead_charge(), 0.0);
 }
 
+TEST(CheckpointTest, VersionOneCheckpointStillLoads) {
+  // version 1 carried a seventh, always-zero value per pair contact; a run saved then restores the same
+  // (an 8 g bed: two layers, so pairs are in contact; mechanics only, which restores bit for bit)
+  const RigConfig c = testing::bed_rig(8e-3);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(300);
+  std::stringstream now;
+  s.save(now);
+  std::istringstream in(now.str());
+  std::ostringstream old;
+  std::string word;
+  std::getline(in, word);
+  ASSERT_EQ(word, "tribo_rig_checkpoint 2");
+  old << "tribo_rig_checkpoint 1\n";
+  std::size_t pair_values = 0;
+  while (in >> word) {
+    if (word != "pair_contacts") {
+      old << word << '\n';
+      continue;
+    }
+    std::size_t n;
+    in >> n;
+    ASSERT_GT(n, 0u) << "the test needs pairs in contact";
+    old << word << ' ' << n / 6 * 7 << '\n';
+    for (std::size_t k = 0; k < n; ++k) {
+      in >> word;
+      old << word << '\n';
+      if (k % 6 == 5) old << "0\n";
+    }
+    pair_values = n;
+  }
+  ASSERT_GT(pair_values, 0u);
+  DemSystem back(c);
+  std::istringstream old_in(old.str());
+  back.restore(old_in);
+  s.run(2000);
+  back.run(2000);
+  EXPECT_EQ(back.beads().x, s.beads().x);
+  EXPECT_EQ(back.beads().wz, s.beads().wz);
+}
+
 TEST(CheckpointTest, TruncatedOrForeignFileIsRefusedWithItsReason) {
   const RigConfig c = testing::bed_rig(1e-3, 0.1);
   DemSystem s(c);

@@ -157,7 +157,7 @@ TEST(TangentialForceTest, NeverExceedsCoulombLimit) {
       nx /= norm; ny /= norm; nz /= norm;
       const ContactForce f = hertz_mindlin(overlap, nx, ny, nz, 0.5 * u(rng), 0.5 * u(rng), 0.05 * u(rng),
                                            5e-4, 5.2e-6, cc, 1e-6, xi_x, xi_y, xi_z);
-      const double ft = std::sqrt(f.tx * f.tx + f.ty * f.ty + f.tz * f.tz);
+      const double ft = std::sqrt(f.tangential_x * f.tangential_x + f.tangential_y * f.tangential_y + f.tangential_z * f.tangential_z);
       ASSERT_LE(ft, cc.friction * f.normal_force * (1 + 1e-12) + 1e-300)
           << "history " << history << " step " << step;
       ASSERT_GE(f.normal_force, 0.0) << "F_n must not attract";

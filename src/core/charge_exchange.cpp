@@ -1,0 +1,68 @@
+#include "core/charge_exchange.h"
+
+#include <cmath>
+
+namespace tribo {
+
+void ChargeExchange::configure(const ChargingLaw& law, double wall_potential) {
+  law_ = law;
+  wall_potential_ = wall_potential;
+}
+
+double ChargeExchange::record_contact(const Contact& contact, double& area, ContactType type) {
+  const double area_before = area;
+  area = contact.area();
+  if (area_before == 0) {
+    ++counters_.count[type];
+    counters_.impact_speed_sum[type] += contact.approach_speed();
+  }
+  return area - area_before;
+}
+
+void ChargeExchange::at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate,
+                             const Contact& contact, int i, int j, double area_growth) {
+  double* q = beads.charge.data();
+  double dq;
+  if (area_growth > 0) {
+    // glass–glass: no contact potential, the field at c alone drives the transfer
+    dq = law_.transfer(area_growth, 0.0, field.normal_at_contact(beads, i, j, contact, plate));
+    counters_.transferred[kBeadBead] += std::abs(dq);
+  } else if (area_growth < 0) {
+    dq = law_.relaxation(q[i], q[j]);
+    counters_.relaxed[kBeadBead] += std::abs(dq);
+  } else {
+    return;
+  }
+  q[i] += dq;
+  q[j] -= dq;
+}
+
+void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height, const Contact& contact,
+                             int i, int wall, double area_growth) {
+  double* q = beads.charge.data();
+  double dq;
+  const ContactType type = wall_contact_type(wall);
+  if (area_growth > 0) {
+    dq = law_.transfer(area_growth, wall_potential_,
+                       field.normal_at_contact(beads, i, -1, contact, plate(plate_height)));
+    counters_.transferred[type] += dq;
+  } else if (area_growth < 0) {
+    dq = law_.relaxation(q[i], 0.0);  // a wall stands in the law as q_j = 0 (docs/model.md §5)
+    counters_.relaxed[type] += dq;
+  } else {
+    return;
+  }
+  q[i] += dq;
+  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
+  const double add = -dq - wall_charge_error_[wall];
+  const double total = wall_charge_[wall] + add;
+  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
+  wall_charge_[wall] = total;
+}
+
+void ChargeExchange::reset() {
+  for (int w = 0; w < kWallCount; ++w) wall_charge_[w] = wall_charge_error_[w] = 0;
+  counters_ = CollisionCounters();
+}
+
+}  // namespace tribo

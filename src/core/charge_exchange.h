@@ -1,0 +1,70 @@
+// Charge exchange at the contacts (docs/model.md §5) and the contact bookkeeping the analysis reports (§6):
+// for each contact of a step, the area S and its change, the field E_c at the contact point (asked of the
+// field), transfer or relaxation by the charging law, the walls' charge accounts and the collision
+// counters. DemSystem hands it each Contact; nothing else moves charge.
+#pragma once
+
+#include <cstdint>
+
+#include "core/applied_field.h"
+#include "core/beads.h"
+#include "core/charging.h"
+#include "core/contact.h"
+#include "core/field.h"
+
+namespace tribo {
+
+enum Wall : int { kPlate = 0, kSideWall = 1, kLid = 2, kWallCount = 3 };
+
+// Contact types of the collision bookkeeping (docs/model.md §6): bead–bead, then one per wall.
+enum ContactType : int { kBeadBead = 0, kBeadPlate = 1, kBeadSideWall = 2, kBeadLid = 3, kContactTypes = 4 };
+inline ContactType wall_contact_type(int wall) { return static_cast<ContactType>(1 + wall); }
+
+// Cumulative since the start (windows are differences of two snapshots). A collision is one
+// contiguous overlap episode, counted when it begins.
+struct CollisionCounters {
+  std::uint64_t count[kContactTypes] = {};
+  double impact_speed_sum[kContactTypes] = {};  // m/s, normal approach speed at first contact
+  double transferred[kContactTypes] = {};       // C onto the bead (bead–bead: |Δq| moved between them)
+  double relaxed[kContactTypes] = {};           // C onto the bead (bead–bead: |Δq| moved between them)
+};
+
+class ChargeExchange {
+ public:
+  // δc, K_r and the step from the configuration; `wall_potential` = (φ_box − φ_bead)/e, V: positive
+  // charges a bead positive at a wall.
+  void configure(const ChargingLaw& law, double wall_potential);
+
+  // The contact's area this step into `area` (m², kept per contact between steps; 0 while apart) and
+  // the collision counted when the episode begins. Returns ΔS = S(t) − S(t − dt), m².
+  double record_contact(const Contact& contact, double& area, ContactType type);
+
+  // Transfer while S grows, relaxation while it shrinks, between beads i and j.
+  void at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate, const Contact& contact, int i,
+               int j, double area_growth);
+  // The same between bead i and a wall, the wall's account taking what the bead gains.
+  void at_wall(Beads& beads, const FieldSolver& field, double plate_height, const Contact& contact, int i, int wall,
+               double area_growth);
+
+  const double* wall_charge() const { return wall_charge_; }  // C: plate, side wall, lid
+  PlateCharge plate(double plate_height) const { return {plate_height, wall_charge_[kPlate]}; }
+  const CollisionCounters& counters() const { return counters_; }
+  const ChargingLaw& law() const { return law_; }
+  void reset();  // accounts and counters to zero
+
+  // for checkpoints: the accounts with their Kahan compensation, and the counters
+  double* wall_charge_accounts() { return wall_charge_; }
+  double* wall_charge_compensation() { return wall_charge_error_; }
+  const double* wall_charge_compensation() const { return wall_charge_error_; }
+  CollisionCounters& counters() { return counters_; }
+
+ private:
+  ChargingLaw law_{};  // set by configure()
+  double wall_potential_ = 0;  // V
+  double wall_charge_[kWallCount] = {0, 0, 0};
+  // Kahan compensation of the wall accounts: they take millions of tiny increments on a large total
+  double wall_charge_error_[kWallCount] = {0, 0, 0};
+  CollisionCounters counters_;
+};
+
+}  // namespace tribo

@@ -1,0 +1,82 @@
+// One contact of bead i with another body, a bead j or a wall (docs/model.md §2 and §5): the geometry
+// and the relative motion that the contact law, the charge exchange and the bookkeeping all read. The pair
+// loop and the wall loop each make one and hand it on, so that each quantity is computed once.
+#pragma once
+
+#include <cmath>
+
+#include "core/beads.h"
+
+namespace tribo {
+
+struct Contact {
+  double nx = 0, ny = 0, nz = 1;  // n̂, unit normal from bead i toward the other body
+  double overlap = 0;             // δ, m
+  double distance = 0;            // |x_j − x_i|, m (a bead pair; 0 for a wall)
+  double radius_eff = 0;          // R_eff of the contact law, m
+  double mass_eff = 0;            // m_eff, kg
+  double area_radius = 0;         // R* of the contact area, m: 2 R_i R_j/(R_i + R_j); a wall, 2 R_i
+  double to_contact = 0;          // |c − x_i| = R_i − δ/2, m: the contact point c = x_i + (R_i − δ/2) n̂
+  double rvx = 0, rvy = 0, rvz = 0;  // m/s, velocity of i's contact point relative to the other body's
+
+  // S = π R* δ (docs/model.md §5), m²
+  double area() const { return M_PI * area_radius * overlap; }
+  // the normal approach speed, m/s (positive while the bodies close in)
+  double approach_speed() const { return rvx * nx + rvy * ny + rvz * nz; }
+  // the contact point c, m
+  void point(const Beads& b, int i, double& cx, double& cy, double& cz) const {
+    cx = b.x[i] + to_contact * nx;
+    cy = b.y[i] + to_contact * ny;
+    cz = b.z[i] + to_contact * nz;
+  }
+};
+
+// Bead i against bead j at centre distance `distance` (< R_i + R_j).
+inline Contact bead_contact(const Beads& b, int i, int j, double dx, double dy, double dz, double distance) {
+  Contact c;
+  const double ri = b.radius[i], rj = b.radius[j];
+  const double contact_distance = ri + rj;
+  c.distance = distance;
+  c.overlap = contact_distance - distance;
+  const double inv = 1.0 / distance;
+  c.nx = dx * inv;
+  c.ny = dy * inv;
+  c.nz = dz * inv;
+  // v_i − v_j + (R_i ω_i + R_j ω_j) × n̂
+  const double rwx = ri * b.wx[i] + rj * b.wx[j];
+  const double rwy = ri * b.wy[i] + rj * b.wy[j];
+  const double rwz = ri * b.wz[i] + rj * b.wz[j];
+  c.rvx = b.vx[i] - b.vx[j] + (rwy * c.nz - rwz * c.ny);
+  c.rvy = b.vy[i] - b.vy[j] + (rwz * c.nx - rwx * c.nz);
+  c.rvz = b.vz[i] - b.vz[j] + (rwx * c.ny - rwy * c.nx);
+  c.radius_eff = ri * rj / contact_distance;
+  c.mass_eff = b.mass[i] * b.mass[j] / (b.mass[i] + b.mass[j]);
+  c.area_radius = 2 * c.radius_eff;
+  c.to_contact = ri - 0.5 * c.overlap;
+  return c;
+}
+
+// Bead i against a wall moving with the plate at `wall_velocity` along z: overlap δ > 0 and n̂ toward the
+// wall. The wall's curvature radius in the contact law is `wall_radius` (0: flat, R_eff = R_i; a curved
+// side wall, a cross-check probe: R_i R_w/(R_i + R_w)); the contact area takes R* = 2 R_i either way.
+inline Contact wall_contact(const Beads& b, int i, double overlap, double nx, double ny, double nz,
+                            double wall_velocity, double wall_radius) {
+  Contact c;
+  const double ri = b.radius[i];
+  c.overlap = overlap;
+  c.nx = nx;
+  c.ny = ny;
+  c.nz = nz;
+  // v_i − v_wall + R_i ω_i × n̂
+  const double rwx = ri * b.wx[i], rwy = ri * b.wy[i], rwz = ri * b.wz[i];
+  c.rvx = b.vx[i] + (rwy * nz - rwz * ny);
+  c.rvy = b.vy[i] + (rwz * nx - rwx * nz);
+  c.rvz = b.vz[i] - wall_velocity + (rwx * ny - rwy * nx);
+  c.radius_eff = wall_radius == 0 ? ri : ri * wall_radius / (ri + wall_radius);
+  c.mass_eff = b.mass[i];
+  c.area_radius = 2 * ri;
+  c.to_contact = ri - 0.5 * overlap;
+  return c;
+}
+
+}  // namespace tribo

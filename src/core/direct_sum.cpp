@@ -1,0 +1,77 @@
+#include "core/direct_sum.h"
+
+#include <cmath>
+
+#include "core/charging.h"
+
+namespace tribo {
+
+namespace {
+
+// Lanes partial sums per target, each over a fixed subset of j and added in a fixed order at the end:
+// the compiler vectorises across lanes (no reordering of any one sum), so the result is the same on
+// every run and on one thread or two. i's own term (r² = 0) is masked, keeping the loop branch-free.
+template <class Real, std::size_t Lanes>
+void lane_sum(const Real* __restrict x, const Real* __restrict y, const Real* __restrict z,
+              const Real* __restrict q, std::size_t n, double* __restrict ex, double* __restrict ey,
+              double* __restrict ez, std::size_t first, std::size_t last) {
+  const std::size_t blocked = n - n % Lanes;
+  for (std::size_t i = first; i < last; ++i) {
+    const Real xi = x[i], yi = y[i], zi = z[i];
+    Real sx[Lanes] = {}, sy[Lanes] = {}, sz[Lanes] = {};
+    auto term = [&](std::size_t j, std::size_t l) {
+      const Real dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real safe = r2 > 0 ? r2 : Real(1);
+      const Real w = r2 > 0 ? q[j] / (safe * std::sqrt(safe)) : Real(0);
+      sx[l] += w * dx;
+      sy[l] += w * dy;
+      sz[l] += w * dz;
+    };
+    for (std::size_t j0 = 0; j0 < blocked; j0 += Lanes)
+      for (std::size_t l = 0; l < Lanes; ++l) term(j0 + l, l);
+    for (std::size_t j = blocked; j < n; ++j) term(j, j - blocked);
+    double tx = 0, ty = 0, tz = 0;
+    for (std::size_t l = 0; l < Lanes; ++l) {
+      tx += sx[l];
+      ty += sy[l];
+      tz += sz[l];
+    }
+    ex[i] = kCoulombConstant * tx;
+    ey[i] = kCoulombConstant * ty;
+    ez[i] = kCoulombConstant * tz;
+  }
+}
+
+}  // namespace
+
+void direct_field(const Beads& b, double* ex, double* ey, double* ez, std::size_t first, std::size_t last) {
+  lane_sum<double, 8>(b.x.data(), b.y.data(), b.z.data(), b.charge.data(), b.size(), ex, ey, ez, first, last);
+}
+
+void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
+                         double* ey, double* ez, std::size_t first, std::size_t last) {
+  lane_sum<float, 16>(x, y, z, q, n, ex, ey, ez, first, last);
+}
+
+void direct_field(const Beads& b, double* ex, double* ey, double* ez) { direct_field(b, ex, ey, ez, 0, b.size()); }
+
+void field_at_point(const Beads& b, double px, double py, double pz, long skip_a, long skip_b, double& ex,
+                    double& ey, double& ez) {
+  double sx = 0, sy = 0, sz = 0;
+  const long n = static_cast<long>(b.size());
+  for (long j = 0; j < n; ++j) {
+    if (j == skip_a || j == skip_b) continue;
+    const double dx = px - b.x[j], dy = py - b.y[j], dz = pz - b.z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double w = b.charge[j] / (r2 * std::sqrt(r2));
+    sx += w * dx;
+    sy += w * dy;
+    sz += w * dz;
+  }
+  ex = kCoulombConstant * sx;
+  ey = kCoulombConstant * sy;
+  ez = kCoulombConstant * sz;
+}
+
+}  // namespace tribo
