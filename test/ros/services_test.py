@@ -38,7 +38,7 @@ class ServicesTest(unittest.TestCase):
         self.assertTrue(saved.success, saved.message)
         with open(path) as f:
             text = f.read()
-        self.assertTrue(text.startswith("tribo_rig_checkpoint 1\n"))
+        self.assertTrue(text.startswith("tribo_rig_checkpoint 2\n"))
         self.assertIn("\ncharge 95\n", text)
         t_reset = rospy.get_time()
         reset = rospy.ServiceProxy("simulator/reset", Trigger)()
