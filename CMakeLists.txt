@@ -55,18 +55,18 @@ add_library(tribo_core
 target_include_directories(tribo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tribo_core PUBLIC yaml-cpp Threads::Threads)
 
-# --- ROS shells: message conversion, the headless runner -----------------------------------------
-add_library(tribo_ros_io src/ros/msg_conversion.cpp src/ros/rig_outputs.cpp src/tools/experiment.cpp)
+# --- ROS shells: message conversion, the rig's outputs; the headless runner --------------------------
+add_library(tribo_ros_io src/ros/msg_conversion.cpp src/ros/rig_outputs.cpp)
 target_include_directories(tribo_ros_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(tribo_ros_io PUBLIC tribo_core ${catkin_LIBRARIES})
 target_compile_definitions(tribo_ros_io PUBLIC TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
 
-add_executable(tribo_run src/tools/tribo_run.cpp)
+add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp)
 target_link_libraries(tribo_run tribo_ros_io)
 
 # --- the nodes (docs/rig.md): thin shells over the core and the shared outputs --------------------------
-add_library(tribo_node_config src/nodes/node_config.cpp)
+add_library(tribo_node_config src/ros/node_config.cpp)  # parameters through the core's checks
 target_link_libraries(tribo_node_config tribo_ros_io)
 foreach(node simulator shaker electrometer)
   add_executable(${node} src/nodes/${node}_node.cpp)

@@ -17,7 +17,7 @@
 
 #include "core/config.h"
 #include "core/electrometer.h"
-#include "nodes/node_config.h"
+#include "ros/node_config.h"
 #include "ros/msg_conversion.h"
 #include "ros/rig_outputs.h"
 

@@ -16,7 +16,7 @@
 #include "core/config.h"
 #include "core/shaker.h"
 #include "core/shaker_controller.h"
-#include "nodes/node_config.h"
+#include "ros/node_config.h"
 #include "ros/msg_conversion.h"
 #include "ros/rig_outputs.h"
 

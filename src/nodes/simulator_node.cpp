@@ -20,7 +20,7 @@
 #include <tribo_rig/ShakerDrive.h>
 
 #include "core/bed.h"
-#include "nodes/node_config.h"
+#include "ros/node_config.h"
 #include "ros/msg_conversion.h"
 #include "ros/rig_outputs.h"
 

@@ -12,7 +12,7 @@
 #include <tribo_rig/RenderSnapshot.h>
 #include <tribo_rig/ShakerState.h>
 
-#include "nodes/node_config.h"
+#include "ros/node_config.h"
 #include "render/snapshot.h"
 #include "ros/msg_conversion.h"
 

@@ -1,4 +1,4 @@
-#include "nodes/node_config.h"
+#include "ros/node_config.h"
 
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <yaml-cpp/yaml.h>
