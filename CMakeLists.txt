@@ -48,6 +48,7 @@ add_library(tribo_core
   src/core/helper_thread.cpp
   src/core/cell_grid.cpp
   src/core/charge_exchange.cpp
+  src/core/lammps_data.cpp
   src/core/applied_field.cpp
   src/core/collision_window.cpp
   src/core/electrometer.cpp

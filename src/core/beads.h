@@ -1,10 +1,17 @@
 // The beads as structure of arrays: the hot loops read one quantity at a time.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
 namespace tribo {
+
+// V = (4/3) π R³, m³, and m = ρ V, kg: the one formula the beads, the configuration and the bed use.
+inline double sphere_volume(double radius) { return 4.0 / 3.0 * M_PI * radius * radius * radius; }
+inline double sphere_mass(double density, double radius) {
+  return density * 4.0 / 3.0 * M_PI * radius * radius * radius;  // this order: bit for bit as always
+}
 
 struct Beads {
   std::vector<double> x, y, z;     // position, m (rig frame: plate's mean position, z up)
@@ -27,7 +34,7 @@ struct Beads {
     z.back() = pz;
     for (auto* v : {&vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &charge})
       v->push_back(0);
-    const double m = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    const double m = sphere_mass(density, r);
     radius.push_back(r);
     mass.push_back(m);
     inv_mass.push_back(1.0 / m);

@@ -20,7 +20,7 @@ void place_beads(DemSystem& system, const RigConfig& config) {
   const double gap = 1e-3 * radius;                     // keeps placed beads clear of walls and each other
   const double reach = config.box_radius - radius - gap;  // m, largest radial position of a centre
   // a loose column (solid fraction ~0.2) that the beads then fall out of
-  const double bead_volume = 4.0 / 3.0 * M_PI * radius * radius * radius;
+  const double bead_volume = sphere_volume(radius);
   double column = n * bead_volume / (0.2 * M_PI * reach * reach) + 2 * radius;
   if (config.lid_enabled) column = std::min(column, config.lid_height - 2 * radius - gap);
   Random rng(config.seed);

@@ -74,4 +74,20 @@ void field_at_point(const Beads& b, double px, double py, double pz, long skip_a
   ez = kCoulombConstant * sz;
 }
 
+FieldError field_error(const double* ex, const double* ey, const double* ez, const double* rx, const double* ry,
+                       const double* rz, std::size_t n) {
+  double relative2 = 0, difference2 = 0, reference2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = ex[i] - rx[i], dy = ey[i] - ry[i], dz = ez[i] - rz[i];
+    const double d2 = dx * dx + dy * dy + dz * dz, e2 = rx[i] * rx[i] + ry[i] * ry[i] + rz[i] * rz[i];
+    if (e2 > 0) relative2 += d2 / e2;
+    difference2 += d2;
+    reference2 += e2;
+  }
+  FieldError error;
+  if (n > 0) error.rms_relative = std::sqrt(relative2 / double(n));
+  if (reference2 > 0) error.global = std::sqrt(difference2 / reference2);
+  return error;
+}
+
 }  // namespace tribo

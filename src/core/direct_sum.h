@@ -23,4 +23,14 @@ void direct_field_single(const float* x, const float* y, const float* z, const f
 void field_at_point(const Beads& beads, double x, double y, double z, long skip_a, long skip_b, double& ex,
                     double& ey, double& ez);
 
+// How far a field (ex, ey, ez) is from the direct sum (reference_*) over n beads: docs/model.md §4's
+// RMS relative error sqrt(mean_i |E_i − E_i^ref|²/|E_i^ref|²) (beads with E^ref = 0 count as exact), and
+// the global sqrt(Σ|E − E^ref|²/Σ|E^ref|²). The bound the production field meets is on the first.
+struct FieldError {
+  double rms_relative = 0;
+  double global = 0;
+};
+FieldError field_error(const double* ex, const double* ey, const double* ez, const double* reference_x,
+                       const double* reference_y, const double* reference_z, std::size_t n);
+
 }  // namespace tribo

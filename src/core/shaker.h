@@ -16,6 +16,12 @@ struct ShakerDrive {
   double ramp_duration = 0;  // s, linear ramp from the amplitude in force at t0 to `amplitude`
 };
 
+// Γ = A ω²/g, the peak plate acceleration in units of g (0 without gravity).
+inline double relative_acceleration(double amplitude, double frequency, double gravity) {
+  const double omega = 2 * 3.14159265358979323846 * frequency;
+  return gravity > 0 ? amplitude * omega * omega / gravity : 0.0;
+}
+
 struct PlateState {
   double displacement = 0;   // m, z_p
   double velocity = 0;       // m/s

@@ -77,8 +77,7 @@ tribo_rig::ShakerState to_msg(const PlateState& p, double t, double gravity) {
   msg.acceleration = p.acceleration;
   msg.frequency = p.frequency;
   msg.amplitude = p.amplitude;
-  const double omega = 2 * M_PI * p.frequency;
-  msg.relative_acceleration = gravity > 0 ? p.amplitude * omega * omega / gravity : 0.0;
+  msg.relative_acceleration = relative_acceleration(p.amplitude, p.frequency, gravity);
   return msg;
 }
 

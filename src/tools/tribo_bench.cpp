@@ -13,6 +13,7 @@
 #include "core/bed.h"
 #include "core/config.h"
 #include "core/field.h"
+#include "core/lammps_data.h"
 
 int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml";
@@ -102,18 +103,8 @@ int main(int argc, char** argv) {
     // the settled bed as a LAMMPS data file (atom_style sphere: id type diameter density x y z), so
     // that the peer starts from the very bed we start from
     std::ofstream f(lammps_file);
-    f.precision(17);
-    const tribo::Beads& b = system.beads();
-    f << "settled tribo_rig bed, seed " << config.seed << "\n\n" << b.size() << " atoms\n1 atom types\n"
-      << -config.box_radius - 1e-3 << ' ' << config.box_radius + 1e-3 << " xlo xhi\n"
-      << -config.box_radius - 1e-3 << ' ' << config.box_radius + 1e-3 << " ylo yhi\n-0.005 0.3 zlo zhi\n\nAtoms\n\n";
-    for (std::size_t i = 0; i < b.size(); ++i)
-      f << i + 1 << " 1 " << 2 * b.radius[i] << ' ' << config.bead_material.density << ' ' << b.x[i] << ' '
-        << b.y[i] << ' ' << b.z[i] << '\n';
-    f << "\nVelocities\n\n";  // id vx vy vz wx wy wz
-    for (std::size_t i = 0; i < b.size(); ++i)
-      f << i + 1 << ' ' << b.vx[i] << ' ' << b.vy[i] << ' ' << b.vz[i] << ' ' << b.wx[i] << ' ' << b.wy[i]
-        << ' ' << b.wz[i] << '\n';
+    tribo::write_lammps_data(f, "settled tribo_rig bed, seed " + std::to_string(config.seed), system.beads(),
+                             config.bead_material.density, config.box_radius + 1e-3, -0.005, 0.3);
   }
   const double dt = config.time_step;
   system.run(static_cast<std::uint64_t>(warm / dt));
@@ -161,18 +152,12 @@ int main(int argc, char** argv) {
       const std::size_t n = before.size();
       ex.assign(n, 0); ey.assign(n, 0); ez.assign(n, 0);
       tribo::direct_field(before, ex.data(), ey.data(), ez.data());
-      double err2 = 0, diff2 = 0, ref2 = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double dx = system.field().ex[i] - ex[i], dy = system.field().ey[i] - ey[i],
-                     dz = system.field().ez[i] - ez[i], e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
-        if (e2 > 0) err2 += (dx * dx + dy * dy + dz * dz) / e2;
-        diff2 += dx * dx + dy * dy + dz * dz;
-        ref2 += e2;
-      }
+      const tribo::FieldError error = tribo::field_error(system.field().ex.data(), system.field().ey.data(),
+                                                         system.field().ez.data(), ex.data(), ey.data(), ez.data(), n);
       if (std::getenv("TRIBO_FIELD_TRACE"))
-        std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), std::sqrt(err2 / n), std::sqrt(diff2 / ref2));
-      field_error = std::max(field_error, std::sqrt(err2 / n));
-      if (ref2 > 0) field_error_global = std::max(field_error_global, std::sqrt(diff2 / ref2));
+        std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), error.rms_relative, error.global);
+      field_error = std::max(field_error, error.rms_relative);
+      field_error_global = std::max(field_error_global, error.global);
     }
   }
   struct rusage usage;

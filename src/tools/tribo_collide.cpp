@@ -14,6 +14,7 @@
 
 #include "core/config.h"
 #include "core/dem.h"
+#include "core/lammps_data.h"
 
 namespace {
 
@@ -25,53 +26,6 @@ const char* kUsage =
     "  --steps N     steps of integration.time_step to run (the drive is the configuration's shaker)\n"
     "  --every K     print every K steps as well as at the end (default: the end only)\n"
     "  --constants   print the contact constants the configuration gives (E_eff, G_eff, alpha, mu) and exit\n";
-
-struct BeadState {
-  long id = 0;
-  double diameter = 0, density = 0;
-  double x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, wx = 0, wy = 0, wz = 0;
-};
-
-// The Atoms and Velocities sections of a LAMMPS data file; throws with the line that is wrong.
-std::vector<BeadState> read_lammps_data(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot be read");
-  std::vector<BeadState> beads;
-  std::string line, section;
-  int line_number = 0;
-  auto fail = [&](const std::string& why) {
-    throw std::runtime_error(path + ":" + std::to_string(line_number) + ": " + why);
-  };
-  while (std::getline(in, line)) {
-    ++line_number;
-    const std::string text = line.substr(0, line.find('#'));
-    std::istringstream words(text);
-    std::string first;
-    if (!(words >> first)) continue;
-    if (first == "Atoms" || first == "Velocities") { section = first; continue; }
-    if (std::isalpha(static_cast<unsigned char>(first[0]))) { section.clear(); continue; }
-    if (section.empty()) continue;  // the header's counts and box
-    std::istringstream row(text);
-    if (section == "Atoms") {
-      BeadState b;
-      long type = 0;
-      if (!(row >> b.id >> type >> b.diameter >> b.density >> b.x >> b.y >> b.z))
-        fail("an Atoms line needs: id type diameter density x y z");
-      if (b.id != static_cast<long>(beads.size()) + 1) fail("atom ids must run 1, 2, 3 … in order");
-      beads.push_back(b);
-    } else {
-      long id = 0;
-      double v[6];
-      if (!(row >> id >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5]))
-        fail("a Velocities line needs: id vx vy vz wx wy wz");
-      if (id < 1 || id > static_cast<long>(beads.size())) fail("a velocity for an atom that is not listed");
-      BeadState& b = beads[id - 1];
-      b.vx = v[0]; b.vy = v[1]; b.vz = v[2]; b.wx = v[3]; b.wy = v[4]; b.wz = v[5];
-    }
-  }
-  if (beads.empty()) throw std::runtime_error(path + ": no Atoms section with beads");
-  return beads;
-}
 
 void print_constants(const char* pair, const tribo::ContactConstants& c) {
   std::printf("%s.youngs_eff %.17g\n%s.shear_eff %.17g\n%s.damping_alpha %.17g\n%s.friction %.17g\n", pair,
@@ -127,14 +81,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tribo_collide: --data and --steps (>= 0) are required; --every must be >= 0\n%s", kUsage);
     return 2;
   }
-  std::vector<BeadState> start;
+  std::vector<tribo::DataFileBead> start;
   try {
-    start = read_lammps_data(data_file);
+    start = tribo::read_lammps_data(data_file);
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "tribo_collide: %s\n", e.what());
     return 1;
   }
-  for (const BeadState& b : start) {
+  for (const tribo::DataFileBead& b : start) {
     // one bead kind, the configuration's: a file with others would be a different experiment
     if (std::abs(b.diameter - config.bead_diameter) > 1e-12 * config.bead_diameter ||
         std::abs(b.density - config.bead_material.density) > 1e-9 * config.bead_material.density) {

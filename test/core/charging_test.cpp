@@ -126,13 +126,9 @@ double worst_field_error(DemSystem& s, int snapshots) {
     ey.assign(b.size(), 0);
     ez.assign(b.size(), 0);
     direct_field(b, ex.data(), ey.data(), ez.data());
-    double err2 = 0;
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      const double dx = s.field().ex[i] - ex[i], dy = s.field().ey[i] - ey[i], dz = s.field().ez[i] - ez[i];
-      const double e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
-      if (e2 > 0) err2 += (dx * dx + dy * dy + dz * dz) / e2;
-    }
-    worst = std::max(worst, std::sqrt(err2 / b.size()));
+    worst = std::max(worst, field_error(s.field().ex.data(), s.field().ey.data(), s.field().ez.data(), ex.data(),
+                                        ey.data(), ez.data(), b.size())
+                                .rms_relative);
   }
   return worst;
 }
