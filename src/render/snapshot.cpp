@@ -38,9 +38,6 @@ struct SnapshotRenderer::Gl {
 
 namespace {
 
-void multiply(const std::array<double, 16>& a, const double v[4], double out[4]) {  // column-major
-  for (int r = 0; r < 4; ++r) out[r] = a[r] * v[0] + a[4 + r] * v[1] + a[8 + r] * v[2] + a[12 + r] * v[3];
-}
 
 }  // namespace
 
@@ -83,52 +80,54 @@ SnapshotRenderer::~SnapshotRenderer() {
 }
 
 void SnapshotRenderer::setup_camera(const SnapshotScene& scene) {
+  using Eigen::Vector3d;
   const double r = options_.box_radius, h = options_.wall_height, zp = scene.plate_displacement;
   const double fov = 30.0 * M_PI / 180, aspect = double(options_.width) / options_.height;
   // eye direction (from the target toward the eye) and up vector per view
-  double dx = 0, dy = -1, dz = 0, ux = 0, uy = 0, uz = 1;
-  double tx = 0, ty = 0, tz = zp + 0.5 * h;
+  Vector3d toward_eye(0, -1, 0), up(0, 0, 1), target(0, 0, zp + 0.5 * h);
   if (options_.camera == Camera::kOblique) {
     const double elevation = 30 * M_PI / 180, azimuth = -60 * M_PI / 180;
-    dx = std::cos(elevation) * std::cos(azimuth);
-    dy = std::cos(elevation) * std::sin(azimuth);
-    dz = std::sin(elevation);
-    tz = zp + 0.35 * h;
+    toward_eye = {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                  std::sin(elevation)};
+    target.z() = zp + 0.35 * h;
   } else if (options_.camera == Camera::kTop) {
-    dx = 0; dy = 0; dz = 1; ux = 0; uy = 1; uz = 0;
+    toward_eye = {0, 0, 1};
+    up = {0, 1, 0};
   }
   // far enough to see the whole box (its bounding sphere) in the narrower of the two angles
   const double bound = std::sqrt(r * r + 0.25 * h * h) * 1.15;
   const double half = std::min(fov / 2, std::atan(std::tan(fov / 2) * aspect));
   const double distance = bound / std::sin(half);
-  const double ex = tx + distance * dx, ey = ty + distance * dy, ez = tz + distance * dz;
-  // look-at, column-major
-  double fx = tx - ex, fy = ty - ey, fz = tz - ez;
-  const double fl = std::sqrt(fx * fx + fy * fy + fz * fz);
-  fx /= fl; fy /= fl; fz /= fl;
-  double sx = fy * uz - fz * uy, sy = fz * ux - fx * uz, sz = fx * uy - fy * ux;
-  const double sl = std::sqrt(sx * sx + sy * sy + sz * sz);
-  sx /= sl; sy /= sl; sz /= sl;
-  const double vx = sy * fz - sz * fy, vy = sz * fx - sx * fz, vz = sx * fy - sy * fx;
-  modelview_ = {sx, vx, -fx, 0, sy, vy, -fy, 0, sz, vz, -fz, 0,
-                -(sx * ex + sy * ey + sz * ez), -(vx * ex + vy * ey + vz * ez), (fx * ex + fy * ey + fz * ez), 1};
+  const Vector3d eye = target + distance * toward_eye;
+  // look-at: the camera's forward, side and up axes as rows, then the eye moved to the origin
+  const Vector3d forward = (target - eye).normalized();
+  const Vector3d side = forward.cross(up).normalized();
+  const Vector3d camera_up = side.cross(forward);
+  modelview_.setIdentity();
+  modelview_.block<1, 3>(0, 0) = side.transpose();
+  modelview_.block<1, 3>(1, 0) = camera_up.transpose();
+  modelview_.block<1, 3>(2, 0) = -forward.transpose();
+  modelview_.block<3, 1>(0, 3) = -(modelview_.block<3, 3>(0, 0) * eye);
+  // perspective (glFrustum's form), the near plane kept off the eye
   const double n = distance - 2 * bound, f = distance + 2 * bound, near = std::max(n, distance * 0.05);
   const double t = 1 / std::tan(fov / 2);
-  projection_ = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, (f + near) / (near - f), -1, 0, 0, 2 * f * near / (near - f), 0};
+  projection_.setZero();
+  projection_(0, 0) = t / aspect;
+  projection_(1, 1) = t;
+  projection_(2, 2) = (f + near) / (near - f);
+  projection_(2, 3) = 2 * f * near / (near - f);
+  projection_(3, 2) = -1;
   glMatrixMode(GL_PROJECTION);
-  glLoadMatrixd(projection_.data());
+  glLoadMatrixd(projection_.data());  // Eigen's default storage is column-major, as OpenGL's
   glMatrixMode(GL_MODELVIEW);
   glLoadMatrixd(modelview_.data());
 }
 
 bool SnapshotRenderer::project(double x, double y, double z, double& px, double& py) const {
-  const double p[4] = {x, y, z, 1};
-  double eye[4], clip[4];
-  multiply(modelview_, p, eye);
-  multiply(projection_, eye, clip);
-  if (clip[3] <= 0) return false;
-  px = (clip[0] / clip[3] * 0.5 + 0.5) * options_.width;
-  py = (1 - (clip[1] / clip[3] * 0.5 + 0.5)) * options_.height;
+  const Eigen::Vector4d clip = projection_ * (modelview_ * Eigen::Vector4d(x, y, z, 1));
+  if (clip.w() <= 0) return false;
+  px = (clip.x() / clip.w() * 0.5 + 0.5) * options_.width;
+  py = (1 - (clip.y() / clip.w() * 0.5 + 0.5)) * options_.height;
   return true;
 }
 

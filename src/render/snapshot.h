@@ -3,6 +3,8 @@
 // time and bed mass written on the image. OSMesa (software GL): no display, no GPU. No ROS here.
 #pragma once
 
+#include <Eigen/Dense>
+
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -70,7 +72,7 @@ class SnapshotRenderer {
   std::unique_ptr<Gl> gl_;
   std::vector<std::uint8_t> framebuffer_;  // GL's, bottom row first
   std::vector<std::uint8_t> image_;        // top row first
-  std::array<double, 16> modelview_{}, projection_{};
+  Eigen::Matrix4d modelview_ = Eigen::Matrix4d::Identity(), projection_ = Eigen::Matrix4d::Identity();
   double scale_used_ = 0;
 };
 
