@@ -39,7 +39,16 @@ tribo_build() {
   echo "[tribo_rig] building in $TRIBO_ROOT/build" >&2
   cmake -S "$TRIBO_ROOT" -B "$TRIBO_ROOT/build" -DCMAKE_BUILD_TYPE=Release >"$TRIBO_ROOT/build.log" 2>&1 \
     || { tail -30 "$TRIBO_ROOT/build.log" >&2; echo "tribo_rig: cmake failed (full log: build.log)" >&2; exit 1; }
-  make -C "$TRIBO_ROOT/build" -j"$(nproc)" >>"$TRIBO_ROOT/build.log" 2>&1 \
+  # make's "[ 42%]" lines go to build.log; a progress line per tenth reaches the terminal
+  make -C "$TRIBO_ROOT/build" -j"$(nproc)" 2>&1 | tee -a "$TRIBO_ROOT/build.log" | awk -v start="$(date +%s)" '
+    match($0, /^\[ *[0-9]+%\]/) {
+      percent = substr($0, RSTART + 1, RLENGTH - 3) + 0
+      if (percent >= shown + 10) {
+        shown = percent - percent % 10
+        printf "[tribo_rig] build %3d%% (%d s)\n", shown, systime() - start > "/dev/stderr"
+      }
+    }'
+  [ "${PIPESTATUS[0]}" -eq 0 ] \
     || { grep -E "error|Error" "$TRIBO_ROOT/build.log" | head -30 >&2; echo "tribo_rig: build failed (full log: build.log)" >&2; exit 1; }
 }
 

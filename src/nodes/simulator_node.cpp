@@ -111,7 +111,7 @@ class Simulator {
     add_override(pnh, "seed", "bed.seed", overrides);
     add_override(pnh, "duration", "run.duration", overrides);
     config_ = load_node_config(nh, kNode, overrides, true);
-    pace_ = checked_param(pnh, kNode, "pace", 0.0, 0.0, 1e6, "(real-time factor cap, 0 = as fast as possible)");
+    real_time_cap_ = checked_param(pnh, kNode, "pace", 0.0, 0.0, 1e6, "(real-time factor cap, 0 = as fast as possible)");
     pnh.param<std::string>("checkpoint", checkpoint_in_, "");
     pnh.param<bool>("wait_for_shaker", wait_for_shaker_, false);
     std::string topics;
@@ -137,7 +137,7 @@ class Simulator {
     const std::uint64_t clock_every = std::max<std::uint64_t>(1, std::llround(1e-3 / dt));  // 1 kHz /clock
     const std::uint64_t tf_every = config_.tf_rate > 0 ? std::max<std::uint64_t>(1, std::llround(1 / (config_.tf_rate * dt))) : 0;
     ROS_INFO("%s: %zu beads, vibrating for %.3f s of sim time (pace %s)", kNode, system_->beads().size(),
-             config_.duration, pace_ > 0 ? std::to_string(pace_).c_str() : "as fast as possible");
+             config_.duration, real_time_cap_ > 0 ? std::to_string(real_time_cap_).c_str() : "as fast as possible");
     const auto wall_start = std::chrono::steady_clock::now();
     auto last_progress = wall_start;
     const double sim_start = system_->time();
@@ -156,8 +156,8 @@ class Simulator {
         publish_clock(system_->time());
         ros::spinOnce();  // drives, services
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        if (pace_ > 0) {  // hold sim time to at most pace × wall time
-          const double ahead = (system_->time() - sim_start) / pace_ - wall;
+        if (real_time_cap_ > 0) {  // hold sim time to at most pace × wall time
+          const double ahead = (system_->time() - sim_start) / real_time_cap_ - wall;
           if (ahead > 0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
         }
         if (std::chrono::steady_clock::now() - last_progress > std::chrono::seconds(5)) {
@@ -315,7 +315,7 @@ class Simulator {
 
   ros::NodeHandle& nh_;
   RigConfig config_;
-  double pace_ = 0;
+  double real_time_cap_ = 0;
   std::string checkpoint_in_;
   bool wait_for_shaker_ = false, drive_seen_ = false;
   std::vector<std::string> wait_topics_;
