@@ -96,7 +96,11 @@ class RigNodesTest(unittest.TestCase):
     def test_electrometer_reads_the_simulators_charge(self):
         charge = {round(stamp(m), 6): m for m in self.rec.get("bed/charge")}
         states = {round(stamp(m), 6): m for m in self.rec.get("particles/states")}
-        readings = [r for r in self.rec.get("electrometer/reading") if stamp(r) > 0]
+        # the test's subscriptions connect one by one while the rig already runs: compare only the readings
+        # from the first bed/charge this test received on (an earlier one has nothing to compare with)
+        self.assertTrue(charge, "no bed/charge received")
+        first_charge = min(charge)
+        readings = [r for r in self.rec.get("electrometer/reading") if stamp(r) > 0 and stamp(r) >= first_charge]
         self.assertGreater(len(readings), 3)
         compared = 0
         for r in readings:
