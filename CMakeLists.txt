@@ -30,6 +30,11 @@ add_message_files(FILES
 add_service_files(FILES SetDrive.srv Measure.srv SaveCheckpoint.srv RenderSnapshot.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
+# the rig on loopback by default (README "Network"): the environment hook sets ROS_IP and preloads
+# libtribo_loopback, which keeps every server socket of the rig's processes on 127.0.0.1
+set(TRIBO_LOOPBACK_LIBRARY ${CATKIN_DEVEL_PREFIX}/lib/libtribo_loopback.so)
+catkin_add_env_hooks(50.tribo_rig_network SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
+
 catkin_package(CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs geometry_msgs sensor_msgs
                visualization_msgs rosgraph_msgs std_srvs tf2_ros diagnostic_updater diagnostic_msgs)
 
@@ -62,6 +67,9 @@ target_include_directories(tribo_ros_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src $
 target_link_libraries(tribo_ros_io PUBLIC tribo_core ${catkin_LIBRARIES})
 target_compile_definitions(tribo_ros_io PUBLIC TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
+
+add_library(tribo_loopback SHARED src/ros/loopback_bind.cpp)
+target_link_libraries(tribo_loopback ${CMAKE_DL_LIBS})
 
 add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp)
 target_link_libraries(tribo_run tribo_ros_io)
@@ -134,7 +142,7 @@ if(TRIBO_TESTS)
   set(TRIBO_ENV ${CATKIN_DEVEL_PREFIX}/env.sh)
   set(TRIBO_TEST_ENV "PATH=/usr/bin:/bin:$ENV{PATH}" "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home"
       "TRIBO_SCREENSHOT=${CMAKE_BINARY_DIR}/rviz_screenshot.png")
-  foreach(t rig_nodes params replay same_results snapshot services)
+  foreach(t rig_nodes params replay same_results snapshot services network)
     add_test(NAME rostest_${t} COMMAND ${TRIBO_ENV} rostest tribo_rig ${t}.test)
     set_tests_properties(rostest_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "${TRIBO_TEST_ENV}")
   endforeach()
