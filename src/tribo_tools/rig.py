@@ -62,7 +62,7 @@ def default_charging_file():
 
 
 class RigValues:
-    """The few rig values the analysis needs, read from a rig.yaml (a key left out keeps the
+    """The few rig values the analysis and the LAMMPS tools need, read from a rig.yaml (a key left out keeps the
     package's default, as in the C++ loader)."""
 
     def __init__(self, rig_file=None):
@@ -77,11 +77,17 @@ class RigValues:
         self.frequency = float(merged["shaker"]["frequency"])  # Hz
         self.amplitude = float(merged["shaker"]["amplitude"])  # m
         self.bed_mass = float(merged["bed"]["mass"])  # kg
+        self.box_radius = float(merged["box"]["inner_radius"])  # m
+        self.time_step = float(merged["integration"]["time_step"])  # s
 
     @property
     def bead_mass(self):
         """kg, one bead"""
         return self.bead_density * 4.0 / 3.0 * math.pi * self.bead_radius ** 3
+
+    def mass_of_beads(self, count):
+        """kg: the bed mass that gives `count` beads (the runners' --bed-mass)"""
+        return count * self.bead_mass
 
     @property
     def max_specific_charge(self):
