@@ -136,9 +136,11 @@ if(TRIBO_TESTS)
   set_tests_properties(rostest_rviz_screenshot PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
                        ENVIRONMENT "${TRIBO_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1")
   # docs/model.md §2 is LAMMPS's granular law: the same collisions in both codes (scripts/collisions.py,
-  # LAMMPS with scripts/lammps/vibrated_bed.in's contact lines rewritten to that law) agree to 1e-3
-  add_test(NAME peer_collisions COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
-  set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")
+  # LAMMPS with scripts/lammps/vibrated_bed.in's contact lines rewritten to that law) agree to 1e-3;
+  # tribo_tools.lammps from the devel space, like the study's tools below
+  add_test(NAME peer_collisions COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
+  set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest

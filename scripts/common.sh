@@ -1,4 +1,4 @@
-# Sourced by scripts/run, scripts/test and scripts/bench: puts Debian's python3 first (catkin needs
+# Sourced by scripts/run, test, bench, crosscheck and collisions: puts Debian's python3 first (catkin needs
 # it), installs what is missing, and builds into build/ (devel space build/devel).
 set -euo pipefail
 TRIBO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -44,3 +44,9 @@ tribo_build() {
 }
 
 TRIBO_BIN="$TRIBO_ROOT/build/devel/lib/tribo_rig"
+
+# runs Debian's python3 on this tree's tools package (src/tribo_tools), whether or not a devel space
+# has it: the developer scripts (scripts/bench, crosscheck, collisions) import tribo_tools.lammps
+tribo_python() {
+  PYTHONPATH="$TRIBO_ROOT/src${PYTHONPATH:+:$PYTHONPATH}" exec /usr/bin/python3 "$@"
+}

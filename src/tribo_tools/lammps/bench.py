@@ -1,0 +1,173 @@
+"""Benchmark: the tribo_rig core against LAMMPS (Debian's lmp) on the same vibrated bed.
+
+Each case runs ours and LAMMPS alternately, several times, and reports medians; ratio_vs_lammps = our ns
+per particle-step / LAMMPS's (mechanics only, one core), measured in the same run on the same settled bed.
+mechanics_N: our mechanics alone, one thread. full_N: our full physics (charging, the production field on
+two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-step direct sum, timed on a
+short stretch), field_rms_error (the worst of 20 instants against the direct sum, docs/model.md §4) and
+fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
+N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+from tribo_tools import UserError
+from tribo_tools.lammps import peer, runner
+from tribo_tools.lammps.ours import command, settled_bed
+from tribo_tools.rig import RigValues, executable, package_root
+
+# the wider cup of the 10000-bead case: a 105 g bed in the 50 mm cup would be 60 mm deep
+WIDE_RADIUS = 0.09  # m
+WIDE_BEADS = 2000  # beds of more beads than this get the wide cup, and shorter runs
+
+
+def log(msg):
+    print(f"[bench] {msg}", file=sys.stderr, flush=True)
+
+
+def run_ours(rig, beads, warm_s, timed_s, extra=()):
+    """tribo_bench's JSON line for a bed of `beads` beads."""
+    cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm", str(warm_s),
+                  "--timed", str(timed_s), *extra)
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def box_radius(world, beads):
+    """m: the cup of both codes, the reference input's but for the 10^4-bead bed"""
+    return WIDE_RADIUS if beads > WIDE_BEADS else world.cylinder_radius
+
+
+def run_lammps(reference_text, world, beads, warm_steps, timed_steps, workdir):
+    """LAMMPS's ns per particle-step on the settled bed workdir/beads_N.data, timed after warm_steps."""
+    radius = box_radius(world, beads)
+    text = peer.with_cylinder_radius(reference_text, radius) if radius != world.cylinder_radius else reference_text
+    with open(os.path.join(workdir, peer.REFERENCE_NAME), "w") as dst:
+        dst.write(text)
+    output = runner.run(peer.REFERENCE_NAME, workdir, {"N": beads, "warm": warm_steps, "steps": timed_steps})
+    return runner.ns_per_particle_step(output)
+
+
+def bench_snapshot(rig, beads, work, reps):
+    """Frames per second of tribo_snapshot at 1280x720 on one core (LP_NUM_THREADS=1: Mesa's llvmpipe
+    rasterises on one thread), drawing a vibrated bed of `beads` read from a bag."""
+    out = os.path.join(work, f"snapshot_{beads}")
+    subprocess.run(command("tribo_run", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--duration", "0.1",
+                           "--quiet", "--set", "bed.settle_time_max=0.3", "--out", out), check=True,
+                   capture_output=True)
+    fps = []
+    for rep in range(reps):
+        text = subprocess.run([executable("tribo_snapshot"), "--bag", os.path.join(out, "run.bag"), "--out",
+                               os.path.join(out, "frame.png"), "--bench", "20"], check=True, capture_output=True,
+                              text=True, env=dict(os.environ, LP_NUM_THREADS="1")).stdout
+        fps.append(json.loads(text.strip().splitlines()[-1])["frames_per_second"])
+    return {"name": f"snapshot_{beads}", "beads": beads, "width": 1280, "height": 720,
+            "frames_per_second": round(statistics.median(fps), 3), "repetitions": reps, "threads": 1}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true", help="shorter runs, 3 repetitions (under 5 minutes)")
+    ap.add_argument("--out", help="the JSON file to write (default: bench/bench.json in the package)")
+    ap.add_argument("--cases", default=None,
+                    help="comma-separated; default: all, or without the 10^4-bead cases with --quick")
+    args = ap.parse_args(argv)
+    if args.cases is None:
+        # the 10^4-bead bed alone settles for minutes: --quick leaves it out unless asked for
+        args.cases = ",".join(["mechanics_95", "mechanics_764"] + ([] if args.quick else ["mechanics_10000"]) +
+                              ["full_95", "full_764"] + ([] if args.quick else ["full_10000"]) + ["snapshot_764"])
+    try:
+        results = bench(args)
+        out = args.out or os.path.join(package_root(), "bench", "bench.json")
+    except UserError as error:
+        print(f"bench: {error}", file=sys.stderr)
+        return 1
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    with open(out, "w") as f:
+        json.dump({"cases": results}, f, indent=2)
+    print(json.dumps({"cases": results}, indent=2))
+    log(f"wrote {out}")
+    return 0
+
+
+def bench(args):
+    """The cases' figures, one dictionary each."""
+    runner.lmp()  # fails at once, not after the first case, when LAMMPS is missing
+    rig = RigValues()
+    reference = peer.reference_input()
+    world = peer.world(reference)
+    dt = rig.time_step  # s: our step; both codes run the same number of steps
+    results = []
+    with tempfile.TemporaryDirectory() as work:
+        for name in args.cases.split(","):
+            kind, beads = name.rsplit("_", 1)
+            beads = int(beads)
+            if kind == "snapshot":
+                results.append(bench_snapshot(rig, beads, work, 3 if args.quick else 5))
+                log(json.dumps(results[-1]))
+                continue
+            if kind not in ("mechanics", "full"):
+                raise UserError(f"unknown case {name}; cases are mechanics_N, full_N or snapshot_N")
+            big = beads > WIDE_BEADS
+            reps = 1 if (big and args.quick) else (3 if (args.quick or big) else 5)
+            if big:
+                warm_steps, timed_steps = 20000, 10000
+            else:
+                warm_steps, timed_steps = (200000, 100000) if args.quick else (500000, 200000)
+            box = ["--set", f"box.inner_radius={box_radius(world, beads)}"]
+            if big:
+                box += ["--set", "bed.settle_time_max=0.3"]
+            settled_bed(rig, beads, os.path.join(work, peer.bed_data_name(beads)),
+                        box + ["--settled", os.path.join(work, f"settled_{beads}.ckpt")])
+            ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
+            # every run of every case with these beads starts from one settled bed, settled once (10^4
+            # beads take minutes), which LAMMPS gets too
+            ours_args += ["--settled", os.path.join(work, f"settled_{beads}.ckpt")]
+            ours, theirs, rtf, rss, errors = [], [], [], [], []
+            for rep in range(reps):
+                log(f"{name}: repetition {rep + 1}/{reps}")
+                o = run_ours(rig, beads, warm_steps * dt, timed_steps * dt,
+                             ours_args + (["--field-error", "20"] if kind == "full" else []))
+                if o["beads"] != beads:
+                    raise UserError(f"tribo_bench ran {o['beads']} beads, not {beads}: {o}")
+                ours.append(o["ns_per_particle_step"])
+                rtf.append(o["real_time_factor"])
+                rss.append(o["peak_rss_mb"])
+                if kind == "full":
+                    errors.append(o["field_rms_error"])
+                theirs.append(run_lammps(reference, world, beads, warm_steps, timed_steps, work))
+                log(f"  ours {ours[-1]:.2f} ns, LAMMPS {theirs[-1]:.2f} ns per particle-step")
+            ratios = [a / b for a, b in zip(ours, theirs)]
+            case = {
+                "name": name, "beads": beads,
+                "ns_per_particle_step": round(statistics.median(ours), 3),
+                "lammps_ns_per_particle_step": round(statistics.median(theirs), 3),
+                "ratio_vs_lammps": round(statistics.median(ratios), 4),
+                "real_time_factor": round(statistics.median(rtf), 4),
+                "peak_rss_mb": round(max(rss), 2),
+                "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
+            }
+            if kind == "full":
+                # the reference path (direct sum every step and at every contact), a short stretch after
+                # the same (production) warm-up
+                short = 20 if big else 2000
+                log(f"{name}: reference path, {short} steps")
+                ref = run_ours(rig, beads, warm_steps * dt, short * dt, ours_args + ["--timed-path", "reference"])
+                case["reference_ns_per_particle_step"] = round(ref["ns_per_particle_step"], 3)
+                case["field_rms_error"] = max(errors)
+                # and from t = 0 of a fresh charging run, through the first impacts (each adds a good part
+                # of the bed's charge): 1012 steps between instants
+                instants = 20 if big else 100
+                log(f"{name}: field error over the first {instants * 1012 * dt:.2f} s of a fresh run")
+                fresh = run_ours(rig, beads, 0.0, dt, ours_args + ["--field-error", str(instants)])
+                case["fresh_field_rms_error"] = fresh["field_rms_error"]
+                case["field_split"] = o["field_split"]
+                case["field_threads"] = 2
+            results.append(case)
+            log(json.dumps(results[-1]))
+    return results
