@@ -2,7 +2,8 @@
 rate (particles/states 50 Hz, shaker/state 1 kHz, bed/charge 100 Hz, collisions/stats 10 Hz). Simulating
 90 s of 764 beads takes half an hour, so the bag is 2 s of a real run repeated 45 times in time (each
 message's stamps shifted): the same messages, sizes and rates as a real 90 s bag. Made once, kept in
-build/bench/. Prints one JSON line: wall time (s) and peak resident memory (MB) of the analysis."""
+build/bench/. Prints one JSON line: wall time (s) and peak resident memory (MB) of the analysis. Run in the
+devel space (build/devel/env.sh python3 scripts/bench_analysis.py), which has tribo_tools and rosbag."""
 import json
 import os
 import resource
@@ -13,17 +14,16 @@ import time
 
 import genpy
 import rosbag
+from tribo_tools.rig import executable, package_root
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-BIN = os.path.join(ROOT, "build", "devel", "lib", "tribo_rig")
-BENCH = os.path.join(ROOT, "build", "bench")
+BENCH = os.path.join(package_root(), "build", "bench")
 PIECE = 2.0  # s simulated
 COPIES = 45  # 90 s
 
 
 def make_bag(path):
     source = os.path.join(BENCH, "analysis_piece")
-    subprocess.run([os.path.join(BIN, "tribo_run"), "--bed-mass", "0.008", "--duration", str(PIECE), "--seed", "1",
+    subprocess.run([executable("tribo_run"), "--bed-mass", "0.008", "--duration", str(PIECE), "--seed", "1",
                     "--out", source, "--quiet"], check=True)
     with rosbag.Bag(os.path.join(source, "run.bag")) as src, rosbag.Bag(path + ".tmp", "w") as dst:
         messages = list(src.read_messages(raw=True))
@@ -49,7 +49,7 @@ def main():
         make_bag(bag)
         os.execv(sys.executable, [sys.executable] + sys.argv)  # so that the peak memory below is the analysis' own
     start = time.time()
-    subprocess.run([os.path.join(BIN, "tribo_analyze"), bag, "--out", os.path.join(BENCH, "analysis_8g_90s"),
+    subprocess.run([executable("tribo_analyze"), bag, "--out", os.path.join(BENCH, "analysis_8g_90s"),
                     "--quiet"], check=True)
     wall = time.time() - start
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # kB -> MB
