@@ -146,7 +146,8 @@ if(TRIBO_TESTS)
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest
       analysis_test.BadInputTest
       sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest
-      standalone_test.StandaloneTest)
+      standalone_test.StandaloneTest
+      lammps_test.LammpsFilesTest lammps_test.RigValuesTest lammps_test.PeerInputTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tools)

@@ -1,0 +1,154 @@
+"""tribo_tools.lammps and the rig values it takes from config/rig.yaml: a data file written and read back
+is the same beads, digit for digit, and tribo_collide reads it so too; the rig values are the yaml's; the
+reference input's world is read from its lines, and its edits change those lines alone."""
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+import yaml
+
+from tribo_tools import UserError
+from tribo_tools.lammps import files, peer
+from tribo_tools.lammps.ours import command, settled_bed
+from tribo_tools.rig import RigValues, package_root
+
+RIG_YAML = os.path.join(package_root(), "config", "rig.yaml")
+
+
+def awkward_beads(rig):
+    """Three of the rig's beads whose states need all 17 digits."""
+    states = [(0.1 + 0.2, -1.0 / 3.0, 0.005, 1e-17, -0.25, 2.0 / 7.0, 0.0, 123.456789012345678, -1.5e-300),
+              (-0.01, 0.0, 0.0101, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+              (math.pi / 1000, math.e / 1000, 0.02, -0.3, 0.1, 0.05, 7.0, -8.0, 9.0)]
+    return files.Beads(diameters=[2 * rig.bead_radius] * 3, densities=[rig.bead_density] * 3, states=states,
+                       bounds=((-0.03, 0.03), (-0.03, 0.03), (-0.005, 0.06)), title="lammps_test beads")
+
+
+class LammpsFilesTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="lammps_test_")
+        self.rig = RigValues()
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_a_data_file_written_and_read_back_is_the_same_beads(self):
+        beads = awkward_beads(self.rig)
+        path = os.path.join(self.dir, "beads.data")
+        files.write_data(path, beads)
+        self.assertEqual(files.read_data(path), beads)
+
+    def test_tribo_collide_reads_the_same_states_from_it(self):
+        beads = awkward_beads(self.rig)
+        path = os.path.join(self.dir, "beads.data")
+        files.write_data(path, beads)
+        # no drive, no gravity: at step 0 the core prints the states it read
+        out = subprocess.run(command("tribo_collide", self.rig, "--data", path, "--steps", "0", "--set", "gravity=0",
+                                     "--set", "shaker.enabled=false"), check=True, capture_output=True,
+                             text=True).stdout
+        printed = [tuple(float(x) for x in line.split()[2:]) for line in out.splitlines()]
+        self.assertEqual(printed, beads.states)
+
+    def test_reads_the_settled_bed_tribo_bench_exports(self):
+        path = settled_bed(self.rig, 95, os.path.join(self.dir, "beads_95.data"), ("--set", "bed.settle_time_max=0.2"))
+        bed = files.read_data(path)
+        self.assertEqual(len(bed.states), 95)
+        self.assertEqual(set(bed.diameters), {2 * self.rig.bead_radius})
+        self.assertTrue(all(self.rig.bead_radius * 0.99 < s[2] < 0.02 for s in bed.states), "beads above the plate")
+
+    def test_a_wrong_line_is_named_with_its_number(self):
+        path = os.path.join(self.dir, "bad.data")
+        with open(path, "w") as f:
+            f.write("title\n\n1 atoms\n1 atom types\n-1 1 xlo xhi\n-1 1 ylo yhi\n-1 1 zlo zhi\n\n"
+                    "Atoms\n\n1 1 0.002 2500 0 0\n")
+        with self.assertRaisesRegex(UserError, "bad.data:11: this Atoms line needs 7 numbers, has 6"):
+            files.read_data(path)
+
+    def test_dump_frames_are_read_in_order_by_column(self):
+        path = os.path.join(self.dir, "heights.dump")
+        with open(path, "w") as f:
+            for step, zs in ((0, (0.001, 0.002)), (1000, (0.0015, 0.0025))):
+                f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n"
+                        f"-1 1\n-1 1\n-1 1\nITEM: ATOMS z\n{zs[0]}\n{zs[1]}\n")
+        frames = files.read_dump(path)
+        self.assertEqual([f.step for f in frames], [0, 1000])
+        self.assertEqual(frames[1].column("z"), [0.0015, 0.0025])
+
+
+class RigValuesTest(unittest.TestCase):
+    def test_the_values_are_the_yamls(self):
+        with open(RIG_YAML) as f:
+            given = yaml.safe_load(f)
+        rig = RigValues()
+        self.assertEqual(rig.bead_radius, given["bead"]["diameter"] / 2)
+        self.assertEqual(rig.bead_density, given["bead"]["material"]["density"])
+        self.assertEqual(rig.gravity, given["gravity"])
+        self.assertEqual(rig.amplitude, given["shaker"]["amplitude"])
+        self.assertEqual(rig.frequency, given["shaker"]["frequency"])
+        self.assertEqual(rig.box_radius, given["box"]["inner_radius"])
+        self.assertEqual(rig.time_step, given["integration"]["time_step"])
+        self.assertAlmostEqual(rig.bead_mass, given["bead"]["material"]["density"] * math.pi / 6
+                               * given["bead"]["diameter"] ** 3, delta=1e-12 * rig.bead_mass)
+        self.assertEqual(rig.mass_of_beads(764), 764 * rig.bead_mass)
+
+    def test_a_key_left_out_keeps_the_packages_value(self):
+        with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
+            f.write("bead:\n  diameter: 3.0e-3\n")
+            f.flush()
+            rig = RigValues(f.name)
+        self.assertEqual(rig.bead_radius, 1.5e-3)
+        self.assertEqual(rig.time_step, RigValues().time_step)
+
+
+def commands(text):
+    """A LAMMPS input without its comment lines."""
+    return "\n".join(line for line in text.splitlines() if not line.startswith("#"))
+
+
+class PeerInputTest(unittest.TestCase):
+    def setUp(self):
+        self.text = peer.reference_input()
+
+    def test_the_reference_world_is_the_rigs(self):
+        # the benchmark runs our core on rig.yaml beside LAMMPS on its input: the same bed only if so
+        world, rig = peer.world(self.text), RigValues()
+        self.assertEqual((world.time_step, world.gravity, world.wiggle_amplitude, world.wiggle_frequency,
+                          world.cylinder_radius),
+                         (rig.time_step, rig.gravity, rig.amplitude, rig.frequency, rig.box_radius))
+
+    def test_the_plate_starts_at_rest_at_its_lowest(self):
+        world = peer.world(self.text)
+        self.assertEqual(world.plate_height(0.0), -world.wiggle_amplitude)
+        self.assertAlmostEqual(world.plate_height(0.5 * world.wiggle_period), world.wiggle_amplitude, delta=1e-15)
+        self.assertIn(f"shaker.phase={-math.pi / 2!r}", world.our_overrides())
+
+    def test_edits_change_their_lines_alone(self):
+        lines = set(self.text.splitlines())
+        for edited, gone in ((peer.without_wiggle(self.text), 2), (peer.without_gravity(self.text), 1),
+                             (peer.keeping_data_velocities(self.text), 1),
+                             (peer.with_cylinder_radius(self.text, 0.09), 1)):
+            self.assertEqual(len(lines - set(edited.splitlines())), gone, edited)
+        self.assertNotIn("wiggle", commands(peer.without_wiggle(self.text)))
+        self.assertEqual(peer.world(peer.with_cylinder_radius(self.text, 0.09)).cylinder_radius, 0.09)
+
+    def test_a_missing_line_is_refused(self):
+        with self.assertRaisesRegex(UserError, "fix gravity"):
+            peer.without_gravity(peer.without_gravity(self.text))
+        with self.assertRaisesRegex(UserError, "timestep"):
+            peer.world(self.text.replace("timestep", "# timestep"))
+
+    def test_model_matched_lines_give_our_damping_and_keep_the_world(self):
+        constants = {"bead_bead.damping_alpha": 0.2, "bead_box.damping_alpha": 0.6,
+                     "bead_box.youngs_eff": 1.6e9, "bead_box.shear_eff": 2.8e8}
+        matched = peer.model_matched_input(self.text, constants)
+        self.assertEqual(commands(matched).count("limit_damping"), 3)
+        self.assertEqual(peer.world(matched), peer.world(self.text))
+        for alpha in (0.2, 0.6):
+            self.assertAlmostEqual(peer.tsuji_polynomial(peer.lammps_restitution_for(alpha)), alpha, delta=1e-12)
+
+
+if __name__ == "__main__":
+    unittest.main()
