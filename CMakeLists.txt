@@ -54,6 +54,8 @@ add_library(tribo_core
   src/core/cell_grid.cpp
   src/core/charge_exchange.cpp
   src/core/lammps_data.cpp
+  src/core/step_guard.cpp
+  src/core/checkpoint_file.cpp
   src/core/applied_field.cpp
   src/core/collision_window.cpp
   src/core/electrometer.cpp

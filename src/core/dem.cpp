@@ -117,6 +117,7 @@ void DemSystem::step() {
 }
 
 void DemSystem::compute_forces() {
+  deepest_ = DeepestContact();
   gravity_forces();                              // §1
   if (charging_) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
   pair_contacts();                               // §2, and §5–6 at each contact
@@ -194,6 +195,8 @@ void DemSystem::pair_contacts() {
       continue;
     }
     const Contact contact = bead_contact(beads_, i, j, dx, dy, dz, std::sqrt(dist2));
+    const double fraction = contact.overlap / (2 * std::min(rad[i], rad[j]));
+    if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, j, -1};
     const ContactForce f = hertz_mindlin(contact, bead_bead_, dt_, xi_x[k], xi_y[k], xi_z[k]);
     const double area_growth = exchange_.record_contact(contact, area[k], kBeadBead);
     if (charging_) exchange_.at_pair(beads_, field_, plate, contact, i, j, area_growth);
@@ -248,6 +251,8 @@ void DemSystem::wall_contacts() {
       // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
       const double wall_radius = w == kSideWall ? box_.side_contact_radius : 0.0;
       const Contact contact = wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius);
+      const double fraction = overlap[w] / (2 * ri);
+      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
       const ContactForce f = hertz_mindlin(contact, bead_wall_, dt_, xi_x, xi_y, xi_z);
       const double area_growth = exchange_.record_contact(contact, area, wall_contact_type(w));
       if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);

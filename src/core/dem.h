@@ -28,6 +28,14 @@ struct Box {
   double side_contact_radius = 0;  // m, the side wall's curvature in its contact law (0: flat)
 };
 
+// The deepest contact of the last force computation, for the step guards (step_guard.h).
+struct DeepestContact {
+  double overlap_fraction = 0;  // δ over the smaller diameter (a wall: over the bead's)
+  int bead = -1;
+  int other_bead = -1;  // −1: a wall
+  int wall = -1;        // Wall, when other_bead is −1
+};
+
 // Per-bead state of the contact with each wall (a bead touches each wall at most once).
 struct WallSlots {
   std::array<std::vector<double>, kWallCount> xi_x, xi_y, xi_z;  // tangential spring, m
@@ -100,6 +108,8 @@ class DemSystem {
   double potential_energy() const;         // J, gravitational, relative to z = 0
   double rms_speed() const;                // m/s
 
+  const DeepestContact& deepest_contact() const { return deepest_; }
+
   // Material-pair constants, for tests and the tools.
   const ContactConstants& bead_bead() const { return bead_bead_; }
   const ContactConstants& bead_wall() const { return bead_wall_; }
@@ -128,6 +138,7 @@ class DemSystem {
   bool charging_ = false;
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters
+  DeepestContact deepest_;
   double time_ = 0;
   std::uint64_t steps_ = 0;
   PlateState plate_;

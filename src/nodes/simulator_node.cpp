@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -20,6 +21,7 @@
 #include <tribo_rig/ShakerDrive.h>
 
 #include "core/bed.h"
+#include "core/step_guard.h"
 #include "ros/node_config.h"
 #include "ros/msg_conversion.h"
 #include "ros/rig_outputs.h"
@@ -103,6 +105,13 @@ class PublisherSink : public OutputSink {
   bool cloud_pending_ = false;
 };
 
+// $ROS_HOME, else ~/.ros, as roslaunch uses them
+std::string ros_home() {
+  if (const char* home = std::getenv("ROS_HOME")) return home;
+  if (const char* user = std::getenv("HOME")) return std::string(user) + "/.ros";
+  return ".";
+}
+
 class Simulator {
  public:
   Simulator(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), sink_(nh) {
@@ -113,6 +122,8 @@ class Simulator {
     config_ = load_node_config(nh, kNode, overrides, true);
     real_time_cap_ = checked_param(pnh, kNode, "pace", 0.0, 0.0, 1e6, "(real-time factor cap, 0 = as fast as possible)");
     pnh.param<std::string>("checkpoint", checkpoint_in_, "");
+    // where a step guard's fault leaves the state one step before (default: the ROS log directory's parent)
+    pnh.param<std::string>("fault_checkpoint", fault_checkpoint_, ros_home() + "/checkpoint.before_fault");
     pnh.param<bool>("wait_for_shaker", wait_for_shaker_, false);
     std::string topics;
     pnh.param<std::string>("wait_for_subscribers", topics, "");
@@ -125,6 +136,21 @@ class Simulator {
     drive_sub_ = nh.subscribe("shaker/drive", 10, &Simulator::on_drive, this);
     reset_srv_ = pnh.advertiseService("reset", &Simulator::on_reset, this);
     checkpoint_srv_ = pnh.advertiseService("save_checkpoint", &Simulator::on_save_checkpoint, this);
+  }
+
+  // A step guard found the state wrong: say what and where, keep the state one step before, end with 1
+  // (rig.launch then ends the launch, and rosbag record closes its bag).
+  int stop_on_fault(const StepFault& fault) {
+    outputs_->emit(step_, *system_, sink_);  // the faulty state is published too: a bag shows it
+    ROS_FATAL("%s: stopped by a guard: %s", kNode, fault.message().c_str());
+    const std::string path = fault_checkpoint_;
+    try {
+      stepper_->write_state_before_fault(path);
+      ROS_FATAL("%s: the state one step before: %s", kNode, path.c_str());
+    } catch (const std::runtime_error& e) {
+      ROS_FATAL("%s: %s", kNode, e.what());
+    }
+    return 1;
   }
 
   int run() {
@@ -144,8 +170,13 @@ class Simulator {
     outputs_->emit(step_, *system_, sink_);
     publish_tf();
     while (ros::ok() && step_ < total) {
-      system_->step();
+      if (!stepper_ || guarded_ != system_.get()) {  // a new system after ~reset: guard that one
+        stepper_ = std::make_unique<GuardedStepper>(*system_, StepLimits());
+        guarded_ = system_.get();
+      }
+      const std::optional<StepFault> fault = stepper_->step();
       ++step_;
+      if (fault) return stop_on_fault(*fault);
       outputs_->emit(step_, *system_, sink_);
       if (sink_.take_cloud()) {
         to_cloud(system_->beads(), system_->time(), cloud_);
@@ -316,11 +347,13 @@ class Simulator {
   ros::NodeHandle& nh_;
   RigConfig config_;
   double real_time_cap_ = 0;
-  std::string checkpoint_in_;
+  std::string checkpoint_in_, fault_checkpoint_;
   bool wait_for_shaker_ = false, drive_seen_ = false;
   std::vector<std::string> wait_topics_;
   double wait_timeout_ = 30;
   std::unique_ptr<DemSystem> system_;
+  std::unique_ptr<GuardedStepper> stepper_;  // the step guards, on system_
+  const DemSystem* guarded_ = nullptr;       // the system stepper_ guards
   std::unique_ptr<RigOutputs> outputs_;
   std::uint64_t step_ = 0;
   PublisherSink sink_;

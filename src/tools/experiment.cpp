@@ -82,13 +82,32 @@ RunResult run_experiment(const RunOptions& options) {
   const Clock::time_point start = Clock::now();
   Clock::time_point last_progress = start;
   write_outputs(0);
+  GuardedStepper stepper(system, options.limits);  // stops the run at a NaN, an escape, a deep overlap
   std::uint64_t step = 0;
   for (; step < total; ++step) {
     if (options.stop && options.stop->load(std::memory_order_relaxed)) {
       result.interrupted = true;
       break;
     }
-    system.step();
+    if (step + 1 == options.inject_nan_step && options.inject_nan_bead < result.beads)
+      system.beads().vx[options.inject_nan_bead] = std::nan("");
+    if (const std::optional<StepFault> fault = stepper.step()) {
+      result.interrupted = true;
+      result.fault = fault->message();
+      for (char& c : result.fault)
+        if (c == '"') c = '\'';  // it goes into the summary as a double-quoted YAML string
+      if (!options.fault_checkpoint.empty()) {
+        try {
+          stepper.write_state_before_fault(options.fault_checkpoint);
+          result.fault_checkpoint = options.fault_checkpoint;
+        } catch (const std::runtime_error& e) {
+          result.fault += std::string("; ") + e.what();
+        }
+      }
+      ++step;
+      write_outputs(step);  // the faulty state is recorded too: the bag shows what went wrong
+      break;
+    }
     write_outputs(step + 1);
     if ((step + 1) % every_height == 0) {
       const HeightStats h = bead_heights(system.beads(), scratch);
@@ -142,6 +161,8 @@ std::string summary_yaml(const RunOptions& o, const RunResult& r) {
     << "duration_requested: " << c.duration << "          # s\n"
     << "duration_vibrated: " << r.vibrated << "          # s\n"
     << "interrupted: " << (r.interrupted ? "true" : "false") << "\n"
+    << "fault: \"" << r.fault << "\"\n"
+    << "fault_checkpoint: \"" << r.fault_checkpoint << "\"\n"
     << "height_mean: " << r.vibrating.mean << "          # m, time average\n"
     << "height_p95: " << r.vibrating.p95 << "          # m, time average of the 95th percentile\n"
     << "height_max: " << r.vibrating.max << "          # m, time average of the maximum\n"

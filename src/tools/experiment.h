@@ -8,6 +8,7 @@
 
 #include "core/bed.h"
 #include "core/config.h"
+#include "core/step_guard.h"
 
 namespace tribo {
 
@@ -16,6 +17,12 @@ struct RunOptions {
   std::string bag_path;        // empty: no bag
   bool progress = true;        // progress lines on stderr
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end the run early, cleanly
+  std::string fault_checkpoint;  // where the state just before a guard's fault goes (empty: nowhere)
+  StepLimits limits;             // the step guards' bounds
+  // A test of the guards: before vibration step `inject_nan_step` (1-based; 0: never), bead
+  // `inject_nan_bead`'s vx becomes NaN.
+  std::uint64_t inject_nan_step = 0;
+  int inject_nan_bead = 0;
 };
 
 struct RunResult {
@@ -25,6 +32,8 @@ struct RunResult {
   HeightStats vibrating;        // time averages over the vibration, sampled every 1 ms
   double vibrated = 0;          // s of sim time actually vibrated
   bool interrupted = false;
+  std::string fault;            // a guard's diagnostic when it stopped the run (empty: none)
+  std::string fault_checkpoint; // the checkpoint of the state just before the fault, if written
   std::uint64_t steps = 0;      // vibration steps
   double wall_seconds = 0;      // of the vibration alone
   double ns_per_particle_step = 0;

@@ -28,7 +28,10 @@ const char* kUsage =
     "  --out DIR         write DIR/run.bag and DIR/summary.yaml (the directory is made)\n"
     "  --bag FILE        write the bag here instead (summary beside it)\n"
     "  --lz4             LZ4-compress the bag (rig.yaml output.compression)\n"
-    "  --quiet           no progress lines\n";
+    "  --quiet           no progress lines\n"
+    "  --inject-nan STEP:BEAD  (a test of the step guards) bead BEAD's vx becomes NaN before vibration step STEP\n"
+    "A step guard stops a run whose state goes wrong (a NaN, a bead out of the box, an overlap over 5% of d)\n"
+    "with one diagnostic, the bag closed, checkpoint.before_fault beside it, and exit status 1.\n";
 
 }  // namespace
 
@@ -38,6 +41,8 @@ int main(int argc, char** argv) {
   std::string charging_file = package + "/config/charging.yaml";
   std::string out_dir, bag_path;
   bool quiet = false;
+  unsigned long long inject_step = 0;
+  int inject_bead = 0;
   std::vector<tribo::Override> overrides;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -67,6 +72,13 @@ int main(int argc, char** argv) {
     else if (arg == "--out") out_dir = value();
     else if (arg == "--bag") bag_path = value();
     else if (arg == "--quiet") quiet = true;
+    else if (arg == "--inject-nan") {  // a test of the step guards: STEP:BEAD
+      const std::string v = value();
+      if (std::sscanf(v.c_str(), "%llu:%d", &inject_step, &inject_bead) != 2 || inject_step == 0 || inject_bead < 0) {
+        std::fprintf(stderr, "tribo_run: --inject-nan takes STEP:BEAD (step >= 1, bead >= 0), got '%s'\n", v.c_str());
+        return 2;
+      }
+    }
     else {
       std::fprintf(stderr, "tribo_run: unknown option '%s'\n%s", arg.c_str(), kUsage);
       return 2;
@@ -74,6 +86,8 @@ int main(int argc, char** argv) {
   }
 
   tribo::RunOptions options;
+  options.inject_nan_step = inject_step;
+  options.inject_nan_bead = inject_bead;
   try {
     options.config = tribo::load_config(rig_file, charging_file, overrides);
     const std::string warnings = tribo::validate(options.config);
@@ -96,7 +110,9 @@ int main(int argc, char** argv) {
   }
   if (!bag_path.empty()) {
     const auto slash = bag_path.rfind('/');
-    summary_path = (slash == std::string::npos ? std::string(".") : bag_path.substr(0, slash)) + "/summary.yaml";
+    const std::string directory = slash == std::string::npos ? std::string(".") : bag_path.substr(0, slash);
+    summary_path = directory + "/summary.yaml";
+    options.fault_checkpoint = directory + "/checkpoint.before_fault";
   }
   options.bag_path = bag_path;
   options.progress = !quiet;
@@ -111,6 +127,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tribo_run: run failed: %s\n", e.what());
     return 1;
   }
+  if (!result.fault.empty()) {
+    std::fprintf(stderr, "tribo_run: stopped by a guard: %s\n", result.fault.c_str());
+    if (!result.fault_checkpoint.empty())
+      std::fprintf(stderr, "tribo_run: the state one step before: %s\n", result.fault_checkpoint.c_str());
+  }
   const std::string summary = tribo::summary_yaml(options, result);
   if (!summary_path.empty()) {
     std::ofstream(summary_path) << summary;
@@ -120,5 +141,6 @@ int main(int argc, char** argv) {
   } else {
     std::fputs(summary.c_str(), stdout);
   }
+  if (!result.fault.empty()) return 1;
   return result.interrupted ? 130 : 0;
 }

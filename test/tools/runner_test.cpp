@@ -158,6 +158,29 @@ TEST(RunnerTest, InterruptedRunLeavesAReadableBag) {
   EXPECT_NE(slurp(dir + "/summary.yaml").find("interrupted: true"), std::string::npos);
 }
 
+TEST(RunnerTest, NanInOneBeadStopsTheRunNamingItWithTheStateBefore) {
+  // a guard stops the run at the step the NaN appears: that bead named, exit 1, the bag readable, the
+  // summary saying why, and a checkpoint of the state one step before (whole, and finite)
+  const std::string dir = temp_dir("fault");
+  std::string out;
+  EXPECT_EQ(run("--duration 0.1 --set bed.settle_time_max=0.2 --set charging.enabled=true --quiet --inject-nan 3000:11 "
+                "--out " + dir, &out), 1);
+  EXPECT_NE(out.find("non-finite state: bead 11 "), std::string::npos) << out;
+  EXPECT_NE(out.find("x is nan"), std::string::npos) << out;
+  rosbag::Bag bag(dir + "/run.bag");  // throws if the bag was not closed properly
+  rosbag::View all(bag);
+  EXPECT_GE(all.size(), 6u) << "t = 0 and shaker/state every ms up to the fault at 3 ms";
+  const std::string summary = slurp(dir + "/summary.yaml");
+  EXPECT_NE(summary.find("interrupted: true"), std::string::npos);
+  EXPECT_NE(summary.find("fault: \"non-finite state: bead 11"), std::string::npos) << summary;
+  const std::string checkpoint = slurp(dir + "/checkpoint.before_fault");
+  ASSERT_EQ(checkpoint.rfind("tribo_rig_checkpoint", 0), 0u) << "no checkpoint of the state before";
+  EXPECT_NE(checkpoint.find("\nend\n"), std::string::npos) << "the checkpoint is cut short";
+  EXPECT_EQ(checkpoint.find("nan"), std::string::npos) << "the state before the fault should be finite";
+  // a run without the NaN passes the same steps without a fault
+  EXPECT_EQ(run("--duration 0.001 --set bed.settle_time_max=0.2 --set charging.enabled=true --quiet --out " + dir +
+                "/clean", &out), 0) << out;
+}
 
 // tribo_snapshot (issue 5): a PNG from a bag at a time, a series, and clear errors.
 TEST(SnapshotToolTest, RendersABagAtATimeAndASeries) {
