@@ -73,7 +73,7 @@ add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
 add_library(tribo_loopback SHARED src/ros/loopback_bind.cpp)
 target_link_libraries(tribo_loopback ${CMAKE_DL_LIBS})
 
-add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp)
+add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp src/tools/run_checkpoint.cpp)
 target_link_libraries(tribo_run tribo_ros_io)
 
 # --- the nodes (docs/rig.md): thin shells over the core and the shared outputs --------------------------

@@ -22,7 +22,10 @@ std::runtime_error failure(const std::string& path, const std::string& what) {
 void write_checkpoint(const DemSystem& system, const std::string& path) {
   std::ostringstream text;
   system.save(text);
-  const std::string data = text.str();
+  write_file_atomically(path, text.str());
+}
+
+void write_file_atomically(const std::string& path, const std::string& data, bool keep_previous) {
   const std::string temporary = path + ".partial";
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw failure(path, "cannot create " + temporary);
@@ -41,6 +44,8 @@ void write_checkpoint(const DemSystem& system, const std::string& path) {
     throw failure(path, "cannot flush " + temporary);
   }
   ::close(fd);
+  if (keep_previous && ::access(path.c_str(), F_OK) == 0 && std::rename(path.c_str(), (path + ".previous").c_str()) != 0)
+    throw failure(path, "cannot keep the previous one as " + path + ".previous");
   if (std::rename(temporary.c_str(), path.c_str()) != 0) throw failure(path, "cannot rename " + temporary);
   // the rename itself reaches the disk with the directory's fsync
   const std::string::size_type slash = path.rfind('/');

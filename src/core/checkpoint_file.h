@@ -8,7 +8,12 @@
 
 namespace tribo {
 
-// Writes system.save() to `path` atomically; throws std::runtime_error naming the path and the cause.
+// Writes `data` to `path` atomically. With keep_previous, the file it replaces stays as path + ".previous"
+// until the new one is whole (a crash between the two renames leaves both the old and the new whole).
+// Throws std::runtime_error naming the path and the cause.
+void write_file_atomically(const std::string& path, const std::string& data, bool keep_previous = false);
+
+// Writes system.save() to `path` atomically.
 void write_checkpoint(const DemSystem& system, const std::string& path);
 
 // Restores `system` from the checkpoint at `path`; throws std::runtime_error naming the path.

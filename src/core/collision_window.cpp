@@ -1,6 +1,7 @@
 #include "core/collision_window.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace tribo {
 
@@ -31,6 +32,37 @@ WindowStats CollisionWindow::stats() const {
     c.mean_relaxed = (last.counters.relaxed[t] - first.counters.relaxed[t]) / c.count;
   }
   return w;
+}
+
+std::vector<double> CollisionWindow::save() const {
+  std::vector<double> values;
+  for (std::size_t k = 0; k < size_; ++k) {
+    const Snapshot& s = ring_[(head_ + ring_.size() - size_ + k) % ring_.size()];
+    values.push_back(s.time);
+    for (int t = 0; t < kContactTypes; ++t)
+      values.insert(values.end(), {static_cast<double>(s.counters.count[t]), s.counters.impact_speed_sum[t],
+                                   s.counters.transferred[t], s.counters.relaxed[t]});
+  }
+  return values;
+}
+
+void CollisionWindow::restore(const std::vector<double>& values) {
+  const std::size_t per = 1 + 4 * kContactTypes;
+  if (values.size() % per || values.size() / per > ring_.size())
+    throw std::runtime_error("collision window: " + std::to_string(values.size()) + " values do not make at most " +
+                             std::to_string(ring_.size()) + " snapshots of " + std::to_string(per));
+  clear();
+  head_ = 0;
+  for (std::size_t p = 0; p < values.size(); p += per) {
+    CollisionCounters c;
+    for (int t = 0; t < kContactTypes; ++t) {
+      c.count[t] = static_cast<std::uint64_t>(values[p + 1 + 4 * t]);
+      c.impact_speed_sum[t] = values[p + 2 + 4 * t];
+      c.transferred[t] = values[p + 3 + 4 * t];
+      c.relaxed[t] = values[p + 4 + 4 * t];
+    }
+    sample(values[p], c);
+  }
 }
 
 }  // namespace tribo

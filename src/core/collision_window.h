@@ -32,6 +32,10 @@ class CollisionWindow {
   void sample(double time, const CollisionCounters& counters);
   WindowStats stats() const;  // over the snapshots held (the last one ends the window)
   double window() const { return window_; }
+  // The snapshots held, oldest first, as flat numbers (time, then per contact type count, impact speed
+  // sum, transferred, relaxed), and back: what a checkpoint of a run keeps of the window.
+  std::vector<double> save() const;
+  void restore(const std::vector<double>& values);  // throws std::runtime_error on a malformed list
 
  private:
   struct Snapshot {

@@ -45,6 +45,8 @@ class RigOutputs {
   // kg, the bed's mass m_b (bed.mass): what a lab weighs into the cup, the one mass every specific charge
   // of a simulated run divides by (not N m_p of the round(m_b / m_p) beads, 0.995 g for 1 g)
   double bed_mass() const { return bed_mass_; }
+  // the collision window's snapshots, for a run's checkpoint
+  CollisionWindow& window() { return window_; }
 
  private:
   std::uint64_t every_states_, every_shaker_, every_charge_, every_stats_;  // steps; 0 = never

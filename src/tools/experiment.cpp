@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/checkpoint_file.h"
 #include "ros/msg_conversion.h"
 #include "ros/rig_outputs.h"
 
@@ -52,14 +53,37 @@ RunResult run_experiment(const RunOptions& options) {
     std::fprintf(stderr, "[tribo_run] settling: %.3f s of sim time, RMS speed %.2e m/s\n", t,
                  system.rms_speed());
   };
-  result.settle = build_settled_bed(system, config, settle_progress);
-  result.beads = static_cast<int>(system.beads().size());
   std::vector<double> scratch;
-  result.settled = bead_heights(system.beads(), scratch);
-  if (options.progress)
-    std::fprintf(stderr, "[tribo_run] %d beads %s after %.3f s (RMS speed %.2e m/s); vibrating for %.3f s\n",
-                 result.beads, result.settle.settled ? "settled" : "did NOT settle", result.settle.duration,
-                 result.settle.rms_speed, config.duration);
+  RunProgress progress = options.checkpoint.progress;
+  const bool resuming = !options.resume_state.empty();
+  if (resuming) {
+    std::istringstream state(options.resume_state);
+    system.restore(state);  // throws on a malformed state, with its reason
+    result.settle = progress.settle;
+    result.settled = progress.settled;
+    result.beads = progress.beads;
+    result.resumed = true;
+    if (result.beads != static_cast<int>(system.beads().size()))
+      throw std::runtime_error("the checkpoint's progress names " + std::to_string(result.beads) + " beads, its state " +
+                               std::to_string(system.beads().size()));
+    if (options.progress)
+      std::fprintf(stderr, "[tribo_run] resumed at t = %.3f / %.3f s (%d beads), into bag %d of the run\n",
+                   system.time(), config.duration, result.beads, progress.bags + 1);
+    progress.bags += 1;
+  } else {
+    result.settle = build_settled_bed(system, config, settle_progress);
+    result.beads = static_cast<int>(system.beads().size());
+    result.settled = bead_heights(system.beads(), scratch);
+    progress = RunProgress();
+    progress.beads = result.beads;
+    progress.settle = result.settle;
+    progress.settled = result.settled;
+    if (options.progress)
+      std::fprintf(stderr, "[tribo_run] %d beads %s after %.3f s (RMS speed %.2e m/s); vibrating for %.3f s\n",
+                   result.beads, result.settle.settled ? "settled" : "did NOT settle", result.settle.duration,
+                   result.settle.rms_speed, config.duration);
+  }
+  result.bags = progress.bags;
 
   rosbag::Bag bag;
   const bool record = !options.bag_path.empty();
@@ -77,16 +101,38 @@ RunResult run_experiment(const RunOptions& options) {
     if (record) result.messages += outputs.emit(step, system, sink);
   };
 
-  HeightStats sum;
-  std::uint64_t samples = 0;
+  HeightStats sum = progress.height_sum;
+  std::uint64_t samples = progress.height_samples;
+  result.messages = progress.messages;
+  if (resuming) outputs.window().restore(progress.window);
+  const std::uint64_t every_checkpoint =
+      options.checkpoint_path.empty() || options.checkpoint_every <= 0
+          ? 0
+          : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(options.checkpoint_every / dt)));
   const Clock::time_point start = Clock::now();
+  // the run so far (outputs of `done` steps in the bags) as a run checkpoint: the one before stays
+  auto save_checkpoint = [&](std::uint64_t done) {
+    RunCheckpoint c = options.checkpoint;
+    c.progress = progress;
+    c.progress.step = done;
+    c.progress.height_sum = sum;
+    c.progress.height_samples = samples;
+    c.progress.messages = result.messages;
+    c.progress.wall_seconds = progress.wall_seconds + seconds_since(start);
+    c.progress.window = outputs.window().save();
+    // a run killed after this checkpoint leaves later messages in this bag too: the analysis joining
+    // the bags keeps each bag only up to where the next one begins
+    write_file_atomically(options.checkpoint_path, run_checkpoint_text(c, system), true);
+    result.checkpoint = options.checkpoint_path;
+  };
   Clock::time_point last_progress = start;
-  write_outputs(0);
+  if (!resuming) write_outputs(0);
   GuardedStepper stepper(system, options.limits);  // stops the run at a NaN, an escape, a deep overlap
-  std::uint64_t step = 0;
+  std::uint64_t step = progress.step;
   for (; step < total; ++step) {
     if (options.stop && options.stop->load(std::memory_order_relaxed)) {
       result.interrupted = true;
+      if (every_checkpoint) save_checkpoint(step);  // the state whose outputs are all in the bag
       break;
     }
     if (step + 1 == options.inject_nan_step && options.inject_nan_bead < result.beads)
@@ -116,6 +162,7 @@ RunResult run_experiment(const RunOptions& options) {
       sum.max += h.max;
       ++samples;
     }
+    if (every_checkpoint && (step + 1) % every_checkpoint == 0 && step + 1 < total) save_checkpoint(step + 1);
     if (options.progress && (step & 1023) == 0 && seconds_since(last_progress) >= 2.0) {
       last_progress = Clock::now();
       const double wall = seconds_since(start), t = system.time();
@@ -125,7 +172,7 @@ RunResult run_experiment(const RunOptions& options) {
                    config.duration, rtf, (config.duration - t) / rtf, 1e6 * system.bead_charge() / bed_mass);
     }
   }
-  result.steps = step;
+  result.steps = step - progress.step;
   result.specific_charge = system.bead_charge() / bed_mass;
   result.wall_seconds = seconds_since(start);
   result.vibrated = system.time();
@@ -161,6 +208,9 @@ std::string summary_yaml(const RunOptions& o, const RunResult& r) {
     << "duration_requested: " << c.duration << "          # s\n"
     << "duration_vibrated: " << r.vibrated << "          # s\n"
     << "interrupted: " << (r.interrupted ? "true" : "false") << "\n"
+    << "resumed: " << (r.resumed ? "true" : "false") << "          # from a checkpoint (--resume)\n"
+    << "bags: " << r.bags << "          # run.bag, run_2.bag, ... in time order\n"
+    << "checkpoint: \"" << r.checkpoint << "\"\n"
     << "fault: \"" << r.fault << "\"\n"
     << "fault_checkpoint: \"" << r.fault_checkpoint << "\"\n"
     << "height_mean: " << r.vibrating.mean << "          # m, time average\n"

@@ -9,6 +9,7 @@
 #include "core/bed.h"
 #include "core/config.h"
 #include "core/step_guard.h"
+#include "tools/run_checkpoint.h"
 
 namespace tribo {
 
@@ -18,6 +19,14 @@ struct RunOptions {
   bool progress = true;        // progress lines on stderr
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end the run early, cleanly
   std::string fault_checkpoint;  // where the state just before a guard's fault goes (empty: nowhere)
+  // Periodic checkpoints of the run (README "Faults and recovery"): every `checkpoint_every` s of sim time
+  // (0: none) and when a signal ends the run, to `checkpoint_path` (the one before kept as .previous).
+  // `checkpoint` carries the configuration's texts; its progress is filled in at each checkpoint.
+  std::string checkpoint_path;
+  double checkpoint_every = 0;
+  RunCheckpoint checkpoint;
+  // Resuming: the state text of a run checkpoint (empty: a new run from a fresh bed) and its progress.
+  std::string resume_state;
   StepLimits limits;             // the step guards' bounds
   // A test of the guards: before vibration step `inject_nan_step` (1-based; 0: never), bead
   // `inject_nan_bead`'s vx becomes NaN.
@@ -34,6 +43,9 @@ struct RunResult {
   bool interrupted = false;
   std::string fault;            // a guard's diagnostic when it stopped the run (empty: none)
   std::string fault_checkpoint; // the checkpoint of the state just before the fault, if written
+  std::string checkpoint;       // the last run checkpoint written (empty: none)
+  int bags = 1;                 // the bags of the whole run so far, this one included
+  bool resumed = false;
   std::uint64_t steps = 0;      // vibration steps
   double wall_seconds = 0;      // of the vibration alone
   double ns_per_particle_step = 0;

@@ -340,6 +340,14 @@ def _join(parts):
     for name in ("shaker", "drive", "bed_charge", "electrometer", "collisions", "heights"):
         series = [getattr(p, name) for p in parts]
         columns = series[0].columns.keys()
+        # a run killed after its last checkpoint leaves messages in its bag past where the resumed bag
+        # begins: each part counts only until the next part's first row of the same topic
+        starts = sorted((s["t"][0], k) for k, s in enumerate(series) if len(s))
+        ends = {k: math.inf for k in range(len(series))}
+        for (_start, k), (next_start, _next) in zip(starts, starts[1:]):
+            ends[k] = next_start
+        series = [Series({c: s[c][s["t"] < ends[k]] for c in columns}) if len(s) else s
+                  for k, s in enumerate(series)]
         merged = {c: np.concatenate([s[c] for s in series]) for c in columns}
         order = np.argsort(merged["t"], kind="stable")
         setattr(joined, name, Series({c: v[order] for c, v in merged.items()}))

@@ -203,6 +203,24 @@ class JoinAndFailureTest(unittest.TestCase):
             self.assertEqual(joined["specific_charge"][figure], whole_a["specific_charge"][figure])
         self.assertEqual(joined["shaker"], whole_a["shaker"])
 
+    def test_overlapping_bags_of_a_killed_and_resumed_run_count_each_moment_once(self):
+        # killed after its last checkpoint, a run's first bag runs on past where the resumed bag begins
+        whole = os.path.join(self.dir, "whole.bag")
+        write_instrument_bag(whole, Q_INF, TAU, 0.2e-6, 40.0, np.random.default_rng(9))
+        first, second = os.path.join(self.dir, "first.bag"), os.path.join(self.dir, "second.bag")
+        with rosbag.Bag(whole) as src, rosbag.Bag(first, "w") as a, rosbag.Bag(second, "w") as b:
+            for topic, msg, t in src.read_messages():
+                if t.to_sec() < WALL_CLOCK_START + 20.0:
+                    a.write(topic, msg, t)
+                if t.to_sec() >= WALL_CLOCK_START + 15.0:
+                    b.write(topic, msg, t)
+        analyse(os.path.join(self.dir, "whole"), whole)
+        analyse(os.path.join(self.dir, "joined"), first, second)
+        whole_a = load_yaml(os.path.join(self.dir, "whole", "analysis.yaml"))
+        joined = load_yaml(os.path.join(self.dir, "joined", "analysis.yaml"))
+        for figure in ("saturation", "time_constant", "initial_rate"):
+            self.assertEqual(joined["specific_charge"][figure], whole_a["specific_charge"][figure])
+
     def test_a_fit_that_does_not_converge_is_reported_and_the_data_written(self):
         flat = os.path.join(self.dir, "flat.bag")
         write_instrument_bag(flat, 0.0, TAU, 0.2e-6, 20.0, np.random.default_rng(4))  # no charging at all
