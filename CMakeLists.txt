@@ -43,6 +43,7 @@ add_library(tribo_core
   src/core/contact_law.cpp
   src/core/shaker.cpp
   src/core/config.cpp
+  src/core/config_schema.cpp
   src/core/neighbour_list.cpp
   src/core/dem.cpp
   src/core/dem_state.cpp

@@ -1,8 +1,9 @@
 #include "core/config.h"
 
+#include "core/config_schema.h"
+
 #include <yaml-cpp/yaml.h>
 
-#include <array>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -18,125 +19,8 @@ int RigConfig::bead_count() const { return static_cast<int>(std::lround(bed_mass
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
-struct Range {
-  double min, max;
-  bool min_open = false, max_open = false;
-  const char* unit = "";
-  bool contains(double v) const {
-    return std::isfinite(v) && (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
-  }
-  std::string str() const {
-    std::string u = *unit ? std::string(" ") + unit : "";
-    return fmt(min) + u + (min_open ? " < value " : " <= value ") + (max_open ? "< " : "<= ") +
-           fmt(max) + u;
-  }
-};
-Range open_lo(double min, double max, const char* unit) { return {min, max, true, false, unit}; }
-Range closed(double min, double max, const char* unit) { return {min, max, false, false, unit}; }
-
-// One YAML map: reads the keys it knows, and on finish() refuses any it does not.
-class Section {
- public:
-  Section(YAML::Node node, std::string path, const std::string& file)
-      : node_(node), path_(std::move(path)), file_(file) {
-    if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
-      fail(path_.empty() ? "(top level)" : path_, "", "is not a map of keys");
-  }
-  ~Section() noexcept(false) {
-    if (std::uncaught_exceptions() == 0) finish();
-  }
-
-  Section section(const std::string& key) { return Section(take(key), join(key), file_); }
-
-  void number(const std::string& key, double& target, Range range) {
-    YAML::Node v = take(key);
-    if (!v.IsDefined()) return;
-    double x;
-    if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || is_bool(v))
-      fail(join(key), v.Scalar(), "is not a number; allowed: " + range.str());
-    if (!range.contains(x)) fail(join(key), fmt(x), "is out of range; allowed: " + range.str());
-    target = x;
-  }
-  void integer(const std::string& key, std::uint64_t& target, double min, double max) {
-    YAML::Node v = take(key);
-    if (!v.IsDefined()) return;
-    long long x;
-    if (!v.IsScalar() || !YAML::convert<long long>::decode(v, x) || is_bool(v))
-      fail(join(key), v.Scalar(), "is not a whole number; allowed: " + fmt(min) + " to " + fmt(max));
-    if (x < min || x > max)
-      fail(join(key), std::to_string(x), "is out of range; allowed: " + fmt(min) + " to " + fmt(max));
-    target = static_cast<std::uint64_t>(x);
-  }
-  // a list of three numbers, each in `range`
-  void vector3(const std::string& key, std::array<double, 3>& target, Range range) {
-    YAML::Node v = take(key);
-    if (!v.IsDefined()) return;
-    std::array<double, 3> x;
-    bool ok = v.IsSequence() && v.size() == 3;
-    for (std::size_t k = 0; ok && k < 3; ++k)
-      ok = v[k].IsScalar() && YAML::convert<double>::decode(v[k], x[k]) && !is_bool(v[k]);
-    if (!ok) fail(join(key), YAML::Dump(v), "is not a list of three numbers [x, y, z]; each allowed: " + range.str());
-    for (double c : x)
-      if (!range.contains(c)) fail(join(key), fmt(c), "is out of range; each component allowed: " + range.str());
-    target = x;
-  }
-  void flag(const std::string& key, bool& target) {
-    YAML::Node v = take(key);
-    if (!v.IsDefined()) return;
-    bool b;
-    if (!v.IsScalar() || !YAML::convert<bool>::decode(v, b))
-      fail(join(key), v.Scalar(), "is not true or false");
-    target = b;
-  }
-  void choice(const std::string& key, std::string& target, const std::set<std::string>& allowed) {
-    YAML::Node v = take(key);
-    if (!v.IsDefined()) return;
-    std::string all;
-    for (const auto& a : allowed) all += (all.empty() ? "" : ", ") + a;
-    if (!v.IsScalar() || !allowed.count(v.Scalar()))
-      fail(join(key), v.IsScalar() ? v.Scalar() : "(not a word)", "is not allowed; allowed: " + all);
-    target = v.Scalar();
-  }
-
- private:
-  static bool is_bool(const YAML::Node& v) {
-    bool b;
-    return YAML::convert<bool>::decode(v, b);
-  }
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  YAML::Node take(const std::string& key) {
-    seen_.insert(key);
-    if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    const YAML::Node& read_only = node_;  // const lookup: a missing key stays missing
-    return read_only[key];
-  }
-  void finish() {
-    if (!node_.IsDefined() || !node_.IsMap()) return;
-    for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
-      if (!seen_.count(key)) {
-        std::string known;
-        for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
-        fail(join(key), "", "is not a known key; allowed here: " + known);
-      }
-    }
-  }
-  [[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& why) const {
-    throw ConfigError(file_ + ": " + key + (value.empty() ? "" : " = " + value) + " " + why);
-  }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> seen_;
-};
+// the cross-key checks' numbers as the key checks write them
+std::string fmt(double v) { return config_number(v); }
 
 YAML::Node read_yaml(const std::string& file) {
   try {
@@ -148,130 +32,48 @@ YAML::Node read_yaml(const std::string& file) {
   }
 }
 
-void read_material(Section s, Material& m) {
-  s.number("youngs_modulus", m.youngs_modulus, open_lo(0, 1e13, "Pa"));
-  s.number("poisson_ratio", m.poisson_ratio, closed(-0.99, 0.5, ""));
-  s.number("density", m.density, open_lo(0, 3e4, "kg/m^3"));
+// `path` lies inside the map `section` ("box.lid.height" in "box.lid", "box")
+bool inside(const std::string& path, const std::string& section) {
+  return section.empty() ||
+         (path.size() > section.size() && path.compare(0, section.size(), section) == 0 && path[section.size()] == '.');
 }
 
-void read_pair(Section s, ContactPairProperties& p) {
-  s.number("friction", p.friction, closed(0, 10, ""));
-  s.number("restitution", p.restitution, open_lo(0, 1, ""));
+bool is_section(ConfigFile which, const std::string& path) {
+  for (const ConfigKey& k : config_schema())
+    if (k.file == which && inside(k.path, path)) return true;
+  return false;
 }
 
-void read_rig(const YAML::Node& root, const std::string& file, RigConfig& c) {
-  Section top(root, "", file);
-  {
-    Section bead = top.section("bead");
-    bead.number("diameter", c.bead_diameter, open_lo(0, 0.02, "m"));
-    read_material(bead.section("material"), c.bead_material);
-    bead.number("work_function", c.bead_material.work_function, closed(0, 20, "eV"));
-  }
-  {
-    Section box = top.section("box");
-    box.number("inner_radius", c.box_radius, open_lo(0, 1, "m"));
-    box.number("wall_height", c.wall_height, open_lo(0, 2, "m"));
-    box.number("side_wall_contact_radius", c.side_wall_contact_radius, closed(-10, 0, "m"));
-    read_material(box.section("material"), c.box_material);
-    box.number("work_function", c.box_material.work_function, closed(0, 20, "eV"));
-    Section lid = box.section("lid");
-    lid.flag("enabled", c.lid_enabled);
-    lid.number("height", c.lid_height, open_lo(0, 2, "m"));
-  }
-  {
-    Section contacts = top.section("contacts");
-    read_pair(contacts.section("bead_bead"), c.bead_bead);
-    read_pair(contacts.section("bead_box"), c.bead_box);
-  }
-  top.number("gravity", c.gravity, closed(0, 100, "m/s^2"));
-  {
-    Section s = top.section("integration");
-    s.number("time_step", c.time_step, open_lo(0, 1e-3, "s"));
-    s.number("neighbour_skin", c.neighbour_skin, open_lo(0, 0.01, "m"));
-    s.number("max_impact_speed", c.max_impact_speed, open_lo(0, 100, "m/s"));
-  }
-  {
-    Section s = top.section("bed");
-    s.number("mass", c.bed_mass, open_lo(0, 1, "kg"));
-    s.integer("seed", c.seed, 0, 4294967295.0);
-    s.number("settle_time_max", c.settle_time_max, open_lo(0, 100, "s"));
-    s.number("settle_speed", c.settle_speed, open_lo(0, 1, "m/s"));
-  }
-  {
-    Section s = top.section("shaker");
-    s.flag("enabled", c.drive.enabled);
-    s.number("frequency", c.drive.frequency, open_lo(0, 1e4, "Hz"));
-    s.number("amplitude", c.drive.amplitude, closed(0, 0.1, "m"));
-    s.number("phase", c.drive.phase, closed(-2 * M_PI, 2 * M_PI, "rad"));
-    s.number("ramp_duration", c.drive.ramp_duration, closed(0, 1e4, "s"));
-    Section e = s.section("envelope");
-    e.number("max_amplitude", c.envelope.max_amplitude, open_lo(0, 0.1, "m"));
-    e.number("min_frequency", c.envelope.min_frequency, open_lo(0, 1e4, "Hz"));
-    e.number("max_frequency", c.envelope.max_frequency, open_lo(0, 1e4, "Hz"));
-    e.number("max_relative_acceleration", c.envelope.max_relative_acceleration, open_lo(0, 1000, ""));
-    s.number("sensor_noise", c.sensor_noise, closed(0, 1e-3, "m"));
-  }
-  {
-    Section s = top.section("electrometer");
-    ElectrometerConfig& e = c.electrometer;
-    s.number("rate", e.rate, open_lo(0, 1e4, "Hz"));
-    s.number("range", e.range, open_lo(0, 1, "C"));
-    s.number("resolution", e.resolution, closed(0, 1e-6, "C"));
-    s.number("noise", e.noise, closed(0, 1e-6, "C"));
-    s.number("offset", e.offset, closed(-1e-6, 1e-6, "C"));
-    s.number("drift", e.drift, closed(-1e-6, 1e-6, "C/s"));
-    s.number("stale_after", e.stale_after, open_lo(0, 1e4, "s"));
-  }
-  {
-    Section s = top.section("output");
-    s.number("particle_states_rate", c.particle_states_rate, closed(0, 1e5, "Hz"));
-    s.number("shaker_state_rate", c.shaker_state_rate, closed(0, 1e5, "Hz"));
-    s.number("bed_charge_rate", c.bed_charge_rate, closed(0, 1e5, "Hz"));
-    s.number("collision_stats_rate", c.collision_stats_rate, closed(0, 1e5, "Hz"));
-    s.number("collision_window", c.collision_window, open_lo(0, 1e4, "s"));
-    s.number("tf_rate", c.tf_rate, closed(0, 1e4, "Hz"));
-    std::string compression = c.compress_lz4 ? "lz4" : "none";
-    s.choice("compression", compression, {"none", "lz4"});
-    c.compress_lz4 = compression == "lz4";
-  }
-  {
-    Section s = top.section("run");
-    s.number("duration", c.duration, closed(0, 1e6, "s"));
-  }
+// The keys and sections allowed right under `section`, for the unknown key's message.
+std::string names_under(ConfigFile which, const std::string& section) {
+  std::set<std::string> names;
+  for (const ConfigKey& k : config_schema())
+    if (k.file == which && inside(k.path, section)) {
+      const std::string rest = section.empty() ? k.path : k.path.substr(section.size() + 1);
+      names.insert(rest.substr(0, rest.find('.')));
+    }
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  return all;
 }
 
-// a whole-number key into an int
-void integer(Section& s, const char* key, int& value, double min, double max) {
-  std::uint64_t v = static_cast<std::uint64_t>(value);
-  s.integer(key, v, min, max);
-  value = static_cast<int>(v);
+// Reads the map `node`, section `prefix` of `which` ("" for the top level, "box.lid"), in the
+// document's order: each key through its schema row, each section by itself; anything else is refused
+// with the names allowed there. `file` names the tree in messages.
+void read_map(const YAML::Node& node, const std::string& prefix, ConfigFile which, const std::string& file,
+              RigConfig& c) {
+  if (!node.IsDefined() || node.IsNull()) return;
+  if (!node.IsMap()) throw ConfigError(file + ": " + (prefix.empty() ? "(top level)" : prefix) + " is not a map of keys");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string path = (prefix.empty() ? "" : prefix + ".") + it->first.as<std::string>();
+    if (const ConfigKey* key = find_config_key(which, path))
+      key->store(c, parse_key(*key, it->second, file));
+    else if (is_section(which, path))
+      read_map(it->second, path, which, file, c);
+    else
+      throw ConfigError(file + ": " + path + " is not a known key; allowed here: " + names_under(which, prefix));
+  }
 }
-
-void read_charging(const YAML::Node& root, const std::string& file, RigConfig& c) {
-  Section top(root, "", file);
-  top.flag("enabled", c.charging.enabled);
-  top.number("tunnelling_distance", c.charging.tunnelling_distance, open_lo(0, 1e-4, "m"));
-  top.number("relaxation_fraction", c.charging.relaxation_fraction, closed(0, 1, "per 1 us step"));
-  top.number("initial_charge", c.charging.initial_charge, closed(-1e-9, 1e-9, "C"));
-  FieldSettings& f = c.charging.field;
-  top.flag("reference_field", f.reference);
-  integer(top, "field_refresh_interval", f.refresh_interval, 1, 10000);
-  top.number("field_motion_tolerance", f.motion_tolerance, closed(0, 1e-3, "m"));
-  top.number("field_charge_tolerance", f.charge_tolerance, closed(0, 1, ""));
-  integer(top, "field_split_beads", f.split_beads, 2, 100000000);
-  top.number("field_near_radius", f.near_radius, closed(0, 1, "m"));
-  integer(top, "field_far_interval", f.far_interval, 1, 1000000);
-  top.number("field_far_motion_tolerance", f.far_motion_tolerance, closed(0, 1e-2, "m"));
-  top.flag("plate_field", c.charging.plate_field);
-  top.vector3("external_field", c.charging.external_field, closed(-1e8, 1e8, "V/m"));
-  integer(top, "field_threads", f.threads, 1, 2);
-  top.number("work_function_bead", c.bead_material.work_function, closed(0, 20, "eV"));
-  top.number("work_function_box", c.box_material.work_function, closed(0, 20, "eV"));
-}
-
-}  // namespace
-
-namespace {
 
 // Puts each override "a.b.c = value" into `root`, making maps as needed.
 void apply_overrides(YAML::Node& root, const std::vector<const Override*>& overrides) {
@@ -315,14 +117,14 @@ RigConfig load_config_trees(const YAML::Node& rig, const std::string& rig_name, 
   std::string name = rig_name;
   apply_overrides(root, rig_overrides);
   if (!rig_overrides.empty()) name += " with overrides";
-  read_rig(root, name, c);
+  read_map(root, "", ConfigFile::rig, name, c);
   c.source = name;
   if (charging.IsDefined() || !charging_overrides.empty()) {
     YAML::Node tree = charging.IsDefined() ? YAML::Clone(charging) : YAML::Node(YAML::NodeType::Map);
     std::string tree_name = charging.IsDefined() ? charging_name : "charging defaults";
     apply_overrides(tree, charging_overrides);
     if (!charging_overrides.empty()) tree_name += " with overrides";
-    read_charging(tree, tree_name, c);
+    read_map(tree, "", ConfigFile::charging, tree_name, c);
     c.source += ", " + tree_name;
   }
   return c;

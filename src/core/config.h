@@ -1,4 +1,6 @@
-// Rig configuration (config/rig.yaml, config/charging.yaml): every key checked on load.
+// Rig configuration (config/rig.yaml, config/charging.yaml): every key checked on load against its row
+// in the schema (core/config_schema.h), which also holds each key's default, range, unit and meaning.
+// The members' initial values below are those defaults (ConfigSchemaTest.CodeDefaultsAreTheSchemaDefaults).
 #pragma once
 
 #include <array>
@@ -29,8 +31,8 @@ struct ShakerEnvelope {  // what the hardware can do (docs/rig.md, mini-shaker d
 
 struct ChargingConfig {  // docs/model.md §5
   bool enabled = false;  // mechanics only unless a charging file (config/charging.yaml) turns it on
-  double tunnelling_distance = 2e-7;  // δc, m
-  double relaxation_fraction = 6e-7;  // K_r, fraction relaxed per 1 µs step
+  double tunnelling_distance = 1.76e-7;  // δc, m, as calibrated (docs/model.md §7)
+  double relaxation_fraction = 2.88e-8;  // K_r, fraction relaxed per 1 µs step, as calibrated
   double initial_charge = 0;          // q0 per bead, C
   FieldSettings field;                // how the field is computed (reference or production path)
   // Optional fields (docs/model.md §4), off by default; both act on beads and at contacts.

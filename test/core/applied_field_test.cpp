@@ -108,6 +108,7 @@ TEST(AppliedFieldTest, ExternalFieldAtTheContactChangesTheTransfer) {
     RigConfig c = quiet_rig();
     c.charging.enabled = true;
     c.charging.relaxation_fraction = 0;
+    c.charging.tunnelling_distance = 2e-7;  // δc E below: 0.2 V at 1e6 V/m
     c.charging.external_field = {0, 0, ez};
     DemSystem s(c);
     const double r = c.bead_radius();
