@@ -74,8 +74,12 @@ add_dependencies(tribo_ros_io ${PROJECT_NAME}_generate_messages_cpp)
 add_library(tribo_loopback SHARED src/ros/loopback_bind.cpp)
 target_link_libraries(tribo_loopback ${CMAKE_DL_LIBS})
 
+# the C++ tools' command lines (options, values, --set KEY=VALUE)
+add_library(tribo_cli src/tools/cli.cpp)
+target_link_libraries(tribo_cli PUBLIC tribo_core)
+
 add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp src/tools/run_checkpoint.cpp)
-target_link_libraries(tribo_run tribo_ros_io)
+target_link_libraries(tribo_run tribo_ros_io tribo_cli)
 
 # --- the nodes (docs/rig.md): thin shells over the core and the shared outputs --------------------------
 add_library(tribo_node_config src/ros/node_config.cpp)  # parameters through the core's checks
@@ -100,11 +104,11 @@ add_executable(tribo_snapshot src/tools/tribo_snapshot.cpp)
 target_link_libraries(tribo_snapshot tribo_render tribo_ros_io)
 
 add_executable(tribo_bench src/tools/tribo_bench.cpp)
-target_link_libraries(tribo_bench tribo_core)
+target_link_libraries(tribo_bench tribo_cli)
 target_compile_definitions(tribo_bench PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_executable(tribo_collide src/tools/tribo_collide.cpp)
-target_link_libraries(tribo_collide tribo_core)
+target_link_libraries(tribo_collide tribo_cli)
 target_compile_definitions(tribo_collide PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 install(TARGETS tribo_run tribo_bench tribo_collide RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -132,8 +136,9 @@ if(TRIBO_TESTS)
   target_compile_definitions(test_tools PRIVATE TRIBO_RUN_BIN="$<TARGET_FILE:tribo_run>"
                              TRIBO_SNAPSHOT_BIN="$<TARGET_FILE:tribo_snapshot>"
                              TRIBO_COLLIDE_BIN="$<TARGET_FILE:tribo_collide>"
+                             TRIBO_BENCH_BIN="$<TARGET_FILE:tribo_bench>"
                              TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(test_tools tribo_run tribo_snapshot tribo_collide)
+  add_dependencies(test_tools tribo_run tribo_snapshot tribo_collide tribo_bench)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
   add_executable(test_render test/render/snapshot_test.cpp)

@@ -14,6 +14,7 @@
 #include "core/config.h"
 #include "core/field.h"
 #include "core/lammps_data.h"
+#include "tools/cli.h"
 
 int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml";
@@ -24,22 +25,16 @@ int main(int argc, char** argv) {
   int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
   std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
-  if (argc % 2 == 0) {
-    std::fprintf(stderr, "tribo_bench: option %s needs a value\n", argv[argc - 1]);
-    return 2;
-  }
-  for (int a = 1; a + 1 < argc; a += 2) {
-    const std::string arg = argv[a], v = argv[a + 1];
+  tribo::cli::Args args(argc, argv, "tribo_bench", "");
+  while (args.next()) {
+    const std::string& arg = args.option();
+    if (arg == "--set") {
+      overrides.push_back(args.override_value());
+      continue;
+    }
+    const std::string v = args.value();  // every other option takes a value
     if (arg == "--config") rig_file = v;
     else if (arg == "--bed-mass") overrides.push_back({"bed.mass", v});
-    else if (arg == "--set") {
-      tribo::Override o;
-      if (!tribo::parse_override(v, o)) {
-        std::fprintf(stderr, "tribo_bench: --set takes KEY=VALUE, got '%s'\n", v.c_str());
-        return 2;
-      }
-      overrides.push_back(o);
-    }
     else if (arg == "--warm") warm = std::atof(v.c_str());
     else if (arg == "--timed") timed = std::atof(v.c_str());
     else if (arg == "--heights") heights_file = v;
@@ -49,16 +44,10 @@ int main(int argc, char** argv) {
     else if (arg == "--settled") settled_file = v;
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
     else if (arg == "--timed-path") {
-      if (v != "reference" && v != "production") {
-        std::fprintf(stderr, "tribo_bench: --timed-path %s: allowed: reference, production\n", v.c_str());
-        return 2;
-      }
+      if (v != "reference" && v != "production") args.refuse("--timed-path " + v + ": allowed: reference, production");
       timed_reference = v == "reference";
     }
-    else {
-      std::fprintf(stderr, "tribo_bench: unknown option %s\n", arg.c_str());
-      return 2;
-    }
+    else args.refuse("unknown option " + arg);
   }
   tribo::RigConfig config;
   try {

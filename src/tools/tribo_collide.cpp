@@ -15,6 +15,7 @@
 #include "core/config.h"
 #include "core/dem.h"
 #include "core/lammps_data.h"
+#include "tools/cli.h"
 
 namespace {
 
@@ -39,29 +40,16 @@ int main(int argc, char** argv) {
   std::vector<tribo::Override> overrides;
   long steps = -1, every = 0;
   bool constants = false;
-  for (int a = 1; a < argc; ++a) {
-    const std::string arg = argv[a];
-    if (arg == "--constants") { constants = true; continue; }
-    if (a + 1 >= argc) {
-      std::fprintf(stderr, "tribo_collide: %s needs a value\n%s", arg.c_str(), kUsage);
-      return 2;
-    }
-    const std::string v = argv[++a];
-    if (arg == "--data") data_file = v;
-    else if (arg == "--config") rig_file = v;
-    else if (arg == "--steps") steps = std::atol(v.c_str());
-    else if (arg == "--every") every = std::atol(v.c_str());
-    else if (arg == "--set") {
-      tribo::Override o;
-      if (!tribo::parse_override(v, o)) {
-        std::fprintf(stderr, "tribo_collide: --set takes KEY=VALUE, got '%s'\n", v.c_str());
-        return 2;
-      }
-      overrides.push_back(o);
-    } else {
-      std::fprintf(stderr, "tribo_collide: unknown option %s\n%s", arg.c_str(), kUsage);
-      return 2;
-    }
+  tribo::cli::Args args(argc, argv, "tribo_collide", kUsage);
+  while (args.next()) {
+    const std::string& arg = args.option();
+    if (arg == "--constants") constants = true;
+    else if (arg == "--data") data_file = args.value();
+    else if (arg == "--config") rig_file = args.value();
+    else if (arg == "--steps") steps = std::atol(args.value().c_str());
+    else if (arg == "--every") every = std::atol(args.value().c_str());
+    else if (arg == "--set") overrides.push_back(args.override_value());
+    else args.refuse("unknown option " + arg);
   }
   tribo::RigConfig config;
   try {

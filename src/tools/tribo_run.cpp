@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/cli.h"
 #include "tools/experiment.h"
 
 namespace {
@@ -24,7 +25,7 @@ const char* kUsage =
     "  --bed-mass KG     bed mass in kg (1 g = 0.001; rig.yaml bed.mass)\n"
     "  --duration S      seconds of vibration after settling (rig.yaml run.duration)\n"
     "  --seed N          seed of the random bed (rig.yaml bed.seed)\n"
-    "  --set KEY=VALUE   any other rig.yaml key, e.g. --set shaker.amplitude=0.001\n"
+    "  --set KEY=VALUE   any other rig.yaml key, e.g. --set shaker.amplitude=0.001, or charging.KEY\n"
     "  --out DIR         write DIR/run.bag and DIR/summary.yaml (the directory is made)\n"
     "  --bag FILE        write the bag here instead (summary beside it)\n"
     "  --lz4             LZ4-compress the bag (rig.yaml output.compression)\n"
@@ -44,45 +45,26 @@ int main(int argc, char** argv) {
   unsigned long long inject_step = 0;
   int inject_bead = 0;
   std::vector<tribo::Override> overrides;
-  for (int a = 1; a < argc; ++a) {
-    const std::string arg = argv[a];
-    auto value = [&]() -> std::string {
-      if (a + 1 >= argc) {
-        std::fprintf(stderr, "tribo_run: %s needs a value\n%s", arg.c_str(), kUsage);
-        std::exit(2);
-      }
-      return argv[++a];
-    };
+  tribo::cli::Args args(argc, argv, "tribo_run", kUsage);
+  while (args.next()) {
+    const std::string& arg = args.option();
     if (arg == "--help" || arg == "-h") { std::fputs(kUsage, stdout); return 0; }
-    else if (arg == "--config") rig_file = value();
-    else if (arg == "--charging") charging_file = value();
-    else if (arg == "--bed-mass") overrides.push_back({"bed.mass", value()});
-    else if (arg == "--duration") overrides.push_back({"run.duration", value()});
-    else if (arg == "--seed") overrides.push_back({"bed.seed", value()});
+    else if (arg == "--config") rig_file = args.value();
+    else if (arg == "--charging") charging_file = args.value();
+    else if (arg == "--bed-mass") overrides.push_back({"bed.mass", args.value()});
+    else if (arg == "--duration") overrides.push_back({"run.duration", args.value()});
+    else if (arg == "--seed") overrides.push_back({"bed.seed", args.value()});
     else if (arg == "--lz4") overrides.push_back({"output.compression", "lz4"});
-    else if (arg == "--set") {
-      const std::string kv = value();
-      tribo::Override o;
-      if (!tribo::parse_override(kv, o)) {
-        std::fprintf(stderr, "tribo_run: --set takes KEY=VALUE, got '%s'\n", kv.c_str());
-        return 2;
-      }
-      overrides.push_back(o);
-    }
-    else if (arg == "--out") out_dir = value();
-    else if (arg == "--bag") bag_path = value();
+    else if (arg == "--set") overrides.push_back(args.override_value());
+    else if (arg == "--out") out_dir = args.value();
+    else if (arg == "--bag") bag_path = args.value();
     else if (arg == "--quiet") quiet = true;
     else if (arg == "--inject-nan") {  // a test of the step guards: STEP:BEAD
-      const std::string v = value();
-      if (std::sscanf(v.c_str(), "%llu:%d", &inject_step, &inject_bead) != 2 || inject_step == 0 || inject_bead < 0) {
-        std::fprintf(stderr, "tribo_run: --inject-nan takes STEP:BEAD (step >= 1, bead >= 0), got '%s'\n", v.c_str());
-        return 2;
-      }
+      const std::string v = args.value();
+      if (std::sscanf(v.c_str(), "%llu:%d", &inject_step, &inject_bead) != 2 || inject_step == 0 || inject_bead < 0)
+        args.refuse("--inject-nan takes STEP:BEAD (step >= 1, bead >= 0), got '" + v + "'");
     }
-    else {
-      std::fprintf(stderr, "tribo_run: unknown option '%s'\n%s", arg.c_str(), kUsage);
-      return 2;
-    }
+    else args.refuse("unknown option '" + arg + "'");
   }
 
   tribo::RunOptions options;

@@ -1,6 +1,7 @@
 // The headless runner's promises: the rig topics in the bag, the same seed gives the same bag, a
 // refused configuration exits non-zero with its message, and Ctrl-C leaves a readable bag. Also the
-// snapshot tool's, and tribo_collide's (the per-collision comparison with LAMMPS).
+// snapshot tool's, and tribo_collide's (the per-collision comparison with LAMMPS); the C++ tools'
+// command lines.
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -133,6 +134,27 @@ TEST(RunnerTest, RefusedConfigurationExitsNonZeroWithItsMessage) {
   EXPECT_NE(out.find("bed.mass = lots"), std::string::npos) << out;
   EXPECT_EQ(run("--no-such-option", &out), 2);
   EXPECT_NE(out.find("unknown option"), std::string::npos) << out;
+}
+
+// tribo_run, tribo_bench and tribo_collide read their command lines alike (tools/cli.h)
+TEST(CommandLineTest, SetWithoutEqualsOrWithoutKeyIsRefusedByEveryTool) {
+  for (const char* binary : {TRIBO_RUN_BIN, TRIBO_BENCH_BIN, TRIBO_COLLIDE_BIN})
+    for (const std::string text : {"shaker.amplitude", "=0.001"}) {
+      std::string out;
+      EXPECT_EQ(run_binary(binary, "--set " + text, &out), 2) << binary << " --set " << text << ": " << out;
+      EXPECT_NE(out.find("--set takes KEY=VALUE with a non-empty KEY"), std::string::npos) << out;
+      EXPECT_NE(out.find("got '" + text + "'"), std::string::npos) << out;
+    }
+}
+
+TEST(CommandLineTest, OptionWithoutItsValueIsRefused) {
+  std::string out;
+  EXPECT_EQ(run_binary(TRIBO_RUN_BIN, "--quiet --config", &out), 2);
+  EXPECT_NE(out.find("tribo_run: --config needs a value"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_BENCH_BIN, "--warm", &out), 2);
+  EXPECT_NE(out.find("tribo_bench: --warm needs a value"), std::string::npos) << out;
+  EXPECT_EQ(run_binary(TRIBO_COLLIDE_BIN, "--constants --steps", &out), 2);
+  EXPECT_NE(out.find("tribo_collide: --steps needs a value"), std::string::npos) << out;
 }
 
 TEST(RunnerTest, InterruptedRunLeavesAReadableBag) {
