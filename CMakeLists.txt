@@ -44,6 +44,7 @@ add_library(tribo_core
   src/core/shaker.cpp
   src/core/config.cpp
   src/core/config_schema.cpp
+  src/core/config_text.cpp
   src/core/neighbour_list.cpp
   src/core/dem.cpp
   src/core/dem_state.cpp
@@ -81,6 +82,10 @@ target_link_libraries(tribo_cli PUBLIC tribo_core)
 add_executable(tribo_run src/tools/tribo_run.cpp src/tools/experiment.cpp src/tools/run_checkpoint.cpp)
 target_link_libraries(tribo_run tribo_ros_io tribo_cli)
 
+# the configuration's generated files from its schema (scripts/generate_config_docs)
+add_executable(tribo_config src/tools/tribo_config.cpp)
+target_link_libraries(tribo_config tribo_cli)
+
 # --- the nodes (docs/rig.md): thin shells over the core and the shared outputs --------------------------
 add_library(tribo_node_config src/ros/node_config.cpp)  # parameters through the core's checks
 target_link_libraries(tribo_node_config tribo_ros_io)
@@ -111,7 +116,7 @@ add_executable(tribo_collide src/tools/tribo_collide.cpp)
 target_link_libraries(tribo_collide tribo_cli)
 target_compile_definitions(tribo_collide PRIVATE TRIBO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-install(TARGETS tribo_run tribo_bench tribo_collide RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS tribo_run tribo_bench tribo_collide tribo_config RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # --- the study's tools (Python on rosbag, numpy, scipy, matplotlib): analysis, sweeps, calibration ---
 # catkin_install_python also leaves a relay in build/devel/lib/tribo_rig, beside tribo_run

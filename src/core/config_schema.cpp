@@ -358,6 +358,17 @@ const std::vector<ConfigSection>& config_sections() {
   return sections;
 }
 
+std::string config_file_header(ConfigFile file) {
+  if (file == ConfigFile::rig)
+    return "# The rig (docs/model.md §1–3, docs/rig.md). SI units throughout; every key is checked on load, and an "
+           "unknown\n# key, a wrong type or an out-of-range value stops the program with a message naming it.\n";
+  // tribo_calibrate --write puts its result and this line into the file: copy both here (the δc and K_r rows)
+  return "# calibrated: tunnelling_distance 1.76e-07 m, relaxation_fraction 2.88e-08 by tribo_calibrate on 2026-12-15 "
+         "(README: Reproducing the study)\n"
+         "# Charge exchange at contacts (docs/model.md §5) and the field (§4), as calibrated (docs/model.md §7). "
+         "Every key is\n# checked on load. `--set charging.KEY=VALUE` on the tools overrides one.\n";
+}
+
 namespace {
 
 bool is_bool(const YAML::Node& v) {

@@ -1,6 +1,8 @@
 // The configuration's schema: one row per key of config/rig.yaml and config/charging.yaml with its
 // type, default, range, unit, meaning and where RigConfig keeps it. The loader (config.cpp) checks and
-// assigns every key through these rows, so that a range or a default is written down once.
+// assigns every key through these rows; the files themselves, `tribo_run --help-config` and the table
+// of docs/configuration.md are generated from them (config_text.cpp; tribo_config,
+// scripts/generate_config_docs), so that a range or a default is written down once.
 #pragma once
 
 #include <array>
@@ -61,6 +63,8 @@ struct ConfigSection {
   std::string path, note;
 };
 const std::vector<ConfigSection>& config_sections();
+// The comment lines at the top of a file (without the generated files' common note).
+std::string config_file_header(ConfigFile file);
 
 // `node` read as `key`'s value in `file` (the file's name for messages), checked against its type and
 // range; throws ConfigError with the loader's message (file: key = value why; allowed: ...).
@@ -72,5 +76,19 @@ std::string key_value_text(const KeyValue& value);
 
 // A number in messages and generated text: 6 significant digits ("2e-06", "1e+13").
 std::string config_number(double v);
+
+// --- generated text (config_text.cpp) --------------------------------------------------------------
+// The committed config/rig.yaml or config/charging.yaml: every key with its default and a comment.
+std::string config_yaml(ConfigFile file);
+// The tables of docs/configuration.md, between (and with) the markers below.
+std::string config_markdown();
+// `tribo_run --help-config`: every key with type, default, unit, range and meaning.
+std::string config_help();
+
+constexpr const char* kGeneratedBegin = "<!-- generated: tribo_config --markdown -->";
+constexpr const char* kGeneratedEnd = "<!-- end generated -->";
+// `document` with the text from kGeneratedBegin to kGeneratedEnd (markers included) replaced by
+// `block`; throws std::runtime_error when the markers are missing or out of order.
+std::string with_generated_block(const std::string& document, const std::string& block);
 
 }  // namespace tribo

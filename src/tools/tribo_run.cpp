@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_schema.h"
 #include "tools/cli.h"
 #include "tools/experiment.h"
 
@@ -30,6 +31,7 @@ const char* kUsage =
     "  --bag FILE        write the bag here instead (summary beside it)\n"
     "  --lz4             LZ4-compress the bag (rig.yaml output.compression)\n"
     "  --quiet           no progress lines\n"
+    "  --help-config     every configuration key: type, default, unit, allowed values, meaning\n"
     "  --inject-nan STEP:BEAD  (a test of the step guards) bead BEAD's vx becomes NaN before vibration step STEP\n"
     "A step guard stops a run whose state goes wrong (a NaN, a bead out of the box, an overlap over 5% of d)\n"
     "with one diagnostic, the bag closed, checkpoint.before_fault beside it, and exit status 1.\n";
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   while (args.next()) {
     const std::string& arg = args.option();
     if (arg == "--help" || arg == "-h") { std::fputs(kUsage, stdout); return 0; }
+    else if (arg == "--help-config") { std::fputs(tribo::config_help().c_str(), stdout); return 0; }
     else if (arg == "--config") rig_file = args.value();
     else if (arg == "--charging") charging_file = args.value();
     else if (arg == "--bed-mass") overrides.push_back({"bed.mass", args.value()});

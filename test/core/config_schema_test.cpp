@@ -1,7 +1,10 @@
-// The configuration's schema (core/config_schema.h) is its one source: the committed files load to its
-// defaults, RigConfig starts from them, and every row checks and stores the key it names.
+// The configuration's schema (core/config_schema.h) is its one source: the committed files are what it
+// generates, they load to its defaults, RigConfig starts from them, and every row checks and stores
+// the key it names.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -14,6 +17,60 @@
 
 namespace tribo {
 namespace {
+
+const char* kRegenerate = "regenerate with scripts/generate_config_docs (after changing src/core/config_schema.cpp)";
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// "" when equal; otherwise where `committed` first differs from `generated`, line by line.
+std::string first_difference(const std::string& committed, const std::string& generated) {
+  if (committed == generated) return "";
+  std::size_t at = 0, line = 1;
+  while (at < committed.size() && at < generated.size() && committed[at] == generated[at])
+    if (committed[at++] == '\n') ++line;
+  auto line_at = [&](const std::string& text) {
+    const std::size_t start = text.rfind('\n', at == 0 ? 0 : at - 1);
+    const std::size_t from = start == std::string::npos || at == 0 ? 0 : start + 1;
+    return text.substr(from, text.find('\n', from) - from);
+  };
+  return "line " + std::to_string(line) + ": committed '" + line_at(committed) + "', generated '" +
+         line_at(generated) + "'";
+}
+
+void expect_generated(const std::string& relative_path, const std::string& generated) {
+  const std::string path = std::string(TRIBO_SOURCE_DIR) + "/" + relative_path;
+  const std::string committed = slurp(path);
+  ASSERT_FALSE(committed.empty()) << path << " is missing or empty";
+  const std::string difference = first_difference(committed, generated);
+  EXPECT_EQ(difference, "") << relative_path << " is stale: it is not what the schema generates; " << kRegenerate;
+}
+
+TEST(ConfigSchemaTest, RigYamlIsWhatTheSchemaGenerates) {
+  expect_generated("config/rig.yaml", config_yaml(ConfigFile::rig));
+}
+
+TEST(ConfigSchemaTest, ChargingYamlIsWhatTheSchemaGenerates) {
+  expect_generated("config/charging.yaml", config_yaml(ConfigFile::charging));
+}
+
+TEST(ConfigSchemaTest, ConfigurationTableIsWhatTheSchemaGenerates) {
+  const std::string document = slurp(std::string(TRIBO_SOURCE_DIR) + "/docs/configuration.md");
+  std::string regenerated;
+  ASSERT_NO_THROW(regenerated = with_generated_block(document, config_markdown()))
+      << "docs/configuration.md has lost its markers " << kGeneratedBegin << " ... " << kGeneratedEnd;
+  expect_generated("docs/configuration.md", regenerated);
+}
+
+TEST(ConfigSchemaTest, GeneratedBlockIsFoundOnlyBetweenItsMarkers) {
+  EXPECT_EQ(with_generated_block(std::string("a\n") + kGeneratedBegin + "\nold\n" + kGeneratedEnd + "\nb\n", "new\n"),
+            "a\nnew\nb\n");
+  EXPECT_THROW(with_generated_block("no markers\n", "new\n"), std::runtime_error);
+  EXPECT_THROW(with_generated_block(std::string(kGeneratedEnd) + "\n" + kGeneratedBegin + "\n", "new\n"),
+               std::runtime_error);
+}
 
 TEST(ConfigSchemaTest, EveryKeyIsNamedOnceAndItsDefaultIsAllowed) {
   std::set<std::string> seen;
@@ -109,6 +166,15 @@ TEST(ConfigSchemaTest, EveryKeyRefusesWhatItsRangeDoesNot) {
       EXPECT_NE(m.find("with overrides"), std::string::npos) << "should name where the value came from: " << m;
     }
   }
+}
+
+TEST(ConfigSchemaTest, ListingNamesEveryKeyWithItsDefaultAndRange) {
+  const std::string help = config_help();
+  for (const ConfigKey& k : config_schema())
+    EXPECT_NE(help.find("  " + k.override_key() + ": " + k.type_name() + ", default " + k.default_text),
+              std::string::npos)
+        << k.override_key();
+  EXPECT_NE(help.find("contacts.bead_box.restitution: float, default 0.60, (0, 1]"), std::string::npos) << help;
 }
 
 }  // namespace

@@ -21,6 +21,8 @@
 #include <tribo_rig/ParticleStates.h>
 #include <tribo_rig/ShakerState.h>
 
+#include "core/config_schema.h"
+
 namespace {
 
 std::string temp_dir(const std::string& name) {
@@ -134,6 +136,13 @@ TEST(RunnerTest, RefusedConfigurationExitsNonZeroWithItsMessage) {
   EXPECT_NE(out.find("bed.mass = lots"), std::string::npos) << out;
   EXPECT_EQ(run("--no-such-option", &out), 2);
   EXPECT_NE(out.find("unknown option"), std::string::npos) << out;
+}
+
+TEST(RunnerTest, HelpConfigListsEveryKey) {
+  std::string out;
+  ASSERT_EQ(run("--help-config", &out), 0) << out;
+  EXPECT_EQ(out, tribo::config_help()) << "tribo_run --help-config should print the schema's listing";
+  EXPECT_NE(out.find("charging.tunnelling_distance: float, default 1.76e-07 m"), std::string::npos) << out;
 }
 
 // tribo_run, tribo_bench and tribo_collide read their command lines alike (tools/cli.h)
