@@ -212,15 +212,20 @@ def run_one(layout, run_id):
         raise UserError("no run %s in %s" % (run_id, layout.spec))
     _id, _k, point, seed = found[0]
     run_dir = layout.run_dir(run_id)
-    if os.path.isdir(run_dir):
-        shutil.rmtree(run_dir)  # a failed or interrupted run starts again from zero
-    os.makedirs(run_dir)
-    args = run_arguments(spec, point, seed, run_dir)
+    checkpoint = run_checkpoint(run_dir)
+    if checkpoint:
+        # an interrupted (or killed) run goes on from its last checkpoint into another bag
+        args = [executable("tribo_run"), "--resume", checkpoint, "--out", run_dir]
+    else:
+        if os.path.isdir(run_dir):
+            shutil.rmtree(run_dir)  # a run with no checkpoint starts again from zero
+        os.makedirs(run_dir)
+        args = run_arguments(spec, point, seed, run_dir)
     write_status(run_dir, state="running", command=" ".join(args), host=os.uname().nodename)
     signal.signal(signal.SIGTERM, _forward)
     signal.signal(signal.SIGINT, _forward)
     started = time.time()
-    with open(os.path.join(run_dir, "run.log"), "w") as log:
+    with open(os.path.join(run_dir, "run.log"), "a" if checkpoint else "w") as log:
         _child = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
         code = _child.wait()
     wall = time.time() - started
@@ -235,13 +240,30 @@ def run_one(layout, run_id):
     from tribo_tools import analysis
     from tribo_tools.rig import RigValues
     try:
-        result = analysis.analyse([os.path.join(run_dir, "run.bag")], RigValues(spec.rig_file))
+        result = analysis.analyse(run_bags(run_dir), RigValues(spec.rig_file), protocol="continuous")
         analysis.write_outputs(result, os.path.join(run_dir, "analysis"))
     except UserError as error:
         write_status(run_dir, state="failed", reason="analysis: %s" % error, exit_status=1, wall_time=wall)
         return 1
     write_status(run_dir, state="done", wall_time=wall)
     return 0
+
+
+def run_checkpoint(run_dir):
+    """The run's checkpoint to resume from (tribo_run writes DIR/checkpoint, keeping the one before as
+    checkpoint.previous until the new one is whole), or None."""
+    for name in ("checkpoint", "checkpoint.previous"):
+        path = os.path.join(run_dir, name)
+        if os.path.isfile(path):
+            return path
+    return None
+
+
+def run_bags(run_dir):
+    """The run's bags in order: run.bag, then run_2.bag, run_3.bag, ... of its resumed parts."""
+    parts = [name for name in os.listdir(run_dir) if name == "run.bag" or
+             (name.startswith("run_") and name.endswith(".bag") and name[4:-4].isdigit())]
+    return [os.path.join(run_dir, name) for name in sorted(parts, key=lambda n: int(n[4:-4]) if n != "run.bag" else 1)]
 
 
 def _last_line(run_dir):

@@ -187,6 +187,8 @@ TEST(RunnerTest, InterruptedRunLeavesAReadableBag) {
   rosbag::View all(bag);
   EXPECT_GT(all.size(), 10u);
   EXPECT_NE(slurp(dir + "/summary.yaml").find("interrupted: true"), std::string::npos);
+  // and a final checkpoint of where it stopped, to go on from
+  EXPECT_EQ(slurp(dir + "/checkpoint").rfind("tribo_run_checkpoint 1\n", 0), 0u);
 }
 
 TEST(RunnerTest, NanInOneBeadStopsTheRunNamingItWithTheStateBefore) {
@@ -211,6 +213,75 @@ TEST(RunnerTest, NanInOneBeadStopsTheRunNamingItWithTheStateBefore) {
   // a run without the NaN passes the same steps without a fault
   EXPECT_EQ(run("--duration 0.001 --set bed.settle_time_max=0.2 --set charging.enabled=true --quiet --out " + dir +
                 "/clean", &out), 0) << out;
+}
+// The last particles/states message of a bag, as bytes.
+std::string last_states(const std::string& bag_path) {
+  rosbag::Bag bag(bag_path);
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"particles/states"}));
+  std::string bytes;
+  for (const rosbag::MessageInstance& m : view) {
+    bytes.resize(m.size());
+    ros::serialization::OStream stream(reinterpret_cast<uint8_t*>(&bytes[0]), bytes.size());
+    m.write(stream);
+  }
+  return bytes;
+}
+
+TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) {
+  // kill -9 at seeded random moments, then resume from the last whole checkpoint (or start again when
+  // the kill came before the first): mechanics end bit for bit where the uninterrupted run ends
+  const std::string dir = temp_dir("kill");
+  const std::string run_args = "--duration 3 --seed 4 --set charging.enabled=false --set bed.settle_time_max=0.2 "
+                               "--checkpoint-every 0.1 --quiet";
+  ASSERT_EQ(run(run_args + " --out " + dir + "/whole"), 0);
+  const std::string whole = last_states(dir + "/whole/run.bag");
+  ASSERT_FALSE(whole.empty());
+  std::srand(20261215);
+  const std::string out = dir + "/killed";
+  int kills = 0, resumes = 0;
+  for (int attempt = 0; attempt < 40; ++attempt) {
+    const std::string checkpoint = std::ifstream(out + "/checkpoint").good()            ? out + "/checkpoint"
+                                   : std::ifstream(out + "/checkpoint.previous").good() ? out + "/checkpoint.previous"
+                                                                                        : "";
+    const std::string args = checkpoint.empty() ? run_args + " --out " + out : "--resume " + checkpoint + " --quiet";
+    resumes += !checkpoint.empty();
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      execl("/bin/sh", "sh", "-c", (std::string("exec ") + TRIBO_RUN_BIN + " " + args + " >/dev/null 2>&1").c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // a random moment: from 0.1 to 1.2 s of wall time (settling, vibrating, writing a checkpoint)
+    const int wait_ms = kills < 4 ? 100 + std::rand() % 1100 : 100000;
+    int status = 0;
+    bool ended = false;
+    for (int waited = 0; waited < wait_ms && !ended; waited += 10) {
+      ended = waitpid(pid, &status, WNOHANG) == pid;
+      if (!ended) usleep(10000);
+    }
+    if (!ended) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ++kills;
+      continue;
+    }
+    ASSERT_TRUE(WIFEXITED(status));
+    ASSERT_EQ(WEXITSTATUS(status), 0);
+    break;
+  }
+  EXPECT_GE(kills, 4);
+  EXPECT_GE(resumes, 1) << "no kill came after a checkpoint";
+  // the last part holds the end of the run
+  std::string last_bag = out + "/run.bag";
+  for (int part = 2; std::ifstream(out + "/run_" + std::to_string(part) + ".bag").good(); ++part)
+    last_bag = out + "/run_" + std::to_string(part) + ".bag";
+  EXPECT_EQ(last_states(last_bag), whole) << "the resumed run does not end where the uninterrupted one does";
+  const std::string summary = slurp(out + "/summary.yaml");
+  for (const char* key : {"height_mean:", "height_p95:", "height_max:", "specific_charge_final:"}) {
+    auto line = [&](const std::string& text) { return text.substr(text.find(key), text.find('\n', text.find(key)) - text.find(key)); };
+    EXPECT_EQ(line(summary), line(slurp(dir + "/whole/summary.yaml")));
+  }
 }
 
 // tribo_snapshot (issue 5): a PNG from a bag at a time, a series, and clear errors.

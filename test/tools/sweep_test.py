@@ -1,4 +1,5 @@
-"""tribo_sweep: a sweep stopped by SIGTERM and started again redoes nothing that finished; a run made to
+"""tribo_sweep: a sweep stopped by SIGTERM and started again redoes nothing that finished and resumes the
+interrupted run from its checkpoint; a run made to
 fail is reported with its reason; a Slurm job array on a real one-node cluster (started here, on
 loopback) gives the same sweep.csv as the same sweep run locally."""
 import csv
@@ -44,6 +45,8 @@ class ResumeTest(unittest.TestCase):
         self.assertEqual(sweep.returncode, 130, output)
         states = {r: state(r) for r in ("p00_s1", "p01_s1", "p02_s1")}
         self.assertEqual(states, {"p00_s1": "done", "p01_s1": "interrupted", "p02_s1": None})
+        interrupted_run = os.path.join(self.out, "runs", "p01_s1")
+        self.assertTrue(os.path.isfile(os.path.join(interrupted_run, "checkpoint")), "no checkpoint at SIGTERM")
         finished = [r for r, s in states.items() if s == "done"]
         stamps = {r: os.stat(os.path.join(self.out, "runs", r, "run.bag")).st_mtime_ns for r in finished}
 
@@ -53,6 +56,10 @@ class ResumeTest(unittest.TestCase):
         for r in finished:
             self.assertEqual(os.stat(os.path.join(self.out, "runs", r, "run.bag")).st_mtime_ns, stamps[r],
                              "%s was run again" % r)
+        # the interrupted run went on from its checkpoint into a second bag, not from zero
+        self.assertTrue(os.path.isfile(os.path.join(interrupted_run, "run_2.bag")), os.listdir(interrupted_run))
+        with open(os.path.join(interrupted_run, "run.log")) as log:
+            self.assertIn("resumed at t =", log.read())
         table = rows(os.path.join(self.out, "sweep.csv"))
         self.assertEqual([r["status"] for r in table if r["kind"] == "run"], ["done"] * 3)
         self.assertEqual(len([r for r in table if r["kind"] == "point"]), 3)
