@@ -84,13 +84,36 @@ void kick(std::size_t n, double half, double* __restrict vx, double* __restrict 
   }
 }
 
-void drift(std::size_t n, double h, double* __restrict x, double* __restrict y, double* __restrict z,
-           const double* __restrict vx, const double* __restrict vy, const double* __restrict vz) {
-  for (std::size_t i = 0; i < n; ++i) {
+// x += h v, and in the same pass what the step guards read (step_guard.h): a sum that is finite only if
+// every new position and the velocity it came from are, the lowest and highest z and the largest x² + y².
+// Eight fixed lanes, so that the survey vectorises with the drift and costs next to nothing.
+DriftSurvey drift(std::size_t n, double h, double* __restrict x, double* __restrict y, double* __restrict z,
+                  const double* __restrict vx, const double* __restrict vy, const double* __restrict vz) {
+  constexpr std::size_t kLanes = 8;
+  double sum[kLanes] = {}, low[kLanes], high[kLanes], radial[kLanes] = {};
+  for (std::size_t l = 0; l < kLanes; ++l) low[l] = HUGE_VAL, high[l] = -HUGE_VAL;
+  auto one = [&](std::size_t i, std::size_t l) {
     x[i] += h * vx[i];
     y[i] += h * vy[i];
     z[i] += h * vz[i];
+    sum[l] += (x[i] + y[i] + z[i]) + (vx[i] + vy[i] + vz[i]);
+    low[l] = z[i] < low[l] ? z[i] : low[l];
+    high[l] = z[i] > high[l] ? z[i] : high[l];
+    const double r2 = x[i] * x[i] + y[i] * y[i];
+    radial[l] = r2 > radial[l] ? r2 : radial[l];
+  };
+  const std::size_t blocked = n - n % kLanes;
+  for (std::size_t i0 = 0; i0 < blocked; i0 += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) one(i0 + l, l);
+  for (std::size_t i = blocked; i < n; ++i) one(i, i - blocked);
+  DriftSurvey s{0, HUGE_VAL, -HUGE_VAL, 0};
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    s.finite_sum += sum[l];
+    s.z_min = std::min(s.z_min, low[l]);
+    s.z_max = std::max(s.z_max, high[l]);
+    s.r2_max = std::max(s.r2_max, radial[l]);
   }
+  return s;
 }
 
 }  // namespace
@@ -106,8 +129,9 @@ void DemSystem::step() {
   const double half = 0.5 * dt_;
   kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
        b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
-  drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
+  survey_ = drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
   ++steps_;
+  survey_step_ = steps_;
   time_ += dt_;
   plate_ = shaker_.at(time_);  // §3: the box moves with the plate
   neighbours_.update(beads_);

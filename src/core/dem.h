@@ -36,6 +36,13 @@ struct DeepestContact {
   int wall = -1;        // Wall, when other_bead is −1
 };
 
+// What the drift of the last step saw, for the step guards: a sum of the new positions and the velocities
+// (finite only if each is), the lowest and highest bead centre (m) and the largest x² + y² (m²).
+struct DriftSurvey {
+  double finite_sum = 0;
+  double z_min = 0, z_max = 0, r2_max = 0;
+};
+
 // Per-bead state of the contact with each wall (a bead touches each wall at most once).
 struct WallSlots {
   std::array<std::vector<double>, kWallCount> xi_x, xi_y, xi_z;  // tangential spring, m
@@ -109,6 +116,9 @@ class DemSystem {
   double rms_speed() const;                // m/s
 
   const DeepestContact& deepest_contact() const { return deepest_; }
+  // the drift survey of the last step, when it is of the current state (no step since a restore or a
+  // change by hand is known here: the guards then scan the beads themselves)
+  const DriftSurvey* drift_survey() const { return survey_step_ == steps_ && steps_ > 0 ? &survey_ : nullptr; }
 
   // Material-pair constants, for tests and the tools.
   const ContactConstants& bead_bead() const { return bead_bead_; }
@@ -139,6 +149,8 @@ class DemSystem {
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters
   DeepestContact deepest_;
+  DriftSurvey survey_;
+  std::uint64_t survey_step_ = 0;
   double time_ = 0;
   std::uint64_t steps_ = 0;
   PlateState plate_;

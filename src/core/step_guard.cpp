@@ -72,12 +72,24 @@ std::optional<StepFault> check_state(const DemSystem& s, const StepLimits& limit
   const double reach = box.radius + margin;
   const double floor = plate - margin;
   const double top = box.lid_enabled ? plate + box.lid_height + margin : limits.ceiling;
-  // one pass, branch-free: a NaN or an infinity anywhere makes the sum non-finite; the box test is a max
+  // the drift of the last step surveyed the beads as it moved them: when that survey finds nothing, the
+  // positions and velocities are sound and the beads inside, at no cost of its own; else (or with no
+  // survey of this state) one pass over the beads, branch-free
   double sum = 0, outside = -1;
-  for (std::size_t i = 0; i < n; ++i) {
-    sum += (x[i] + y[i] + z[i]) + (vx[i] + vy[i] + vz[i]) + q[i] * 1e12;  // C → pC, the same scale
-    const double radial = x[i] * x[i] + y[i] * y[i] - reach * reach;
-    outside = std::max(outside, std::max(radial, std::max(floor - z[i], z[i] - top)));
+  if (const DriftSurvey* survey = s.drift_survey()) {
+    sum = survey->finite_sum;
+    outside = std::max(survey->r2_max - reach * reach, std::max(floor - survey->z_min, survey->z_max - top));
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      sum += (x[i] + y[i] + z[i]) + (vx[i] + vy[i] + vz[i]);
+      const double radial = x[i] * x[i] + y[i] * y[i] - reach * reach;
+      outside = std::max(outside, std::max(radial, std::max(floor - z[i], z[i] - top)));
+    }
+  }
+  // a charge goes NaN at a contact; its force q E is NaN at once, and its velocity, which the next drift
+  // sees. Charges themselves are scanned where something else was found.
+  if (!std::isfinite(sum) || !(outside <= 0)) {
+    for (std::size_t i = 0; i < n; ++i) sum += q[i];
   }
   if (!std::isfinite(sum)) {
     // positions first, then charges, then velocities, each over all beads: a NaN force reaches every

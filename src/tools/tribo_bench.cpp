@@ -14,6 +14,7 @@
 #include "core/config.h"
 #include "core/field.h"
 #include "core/lammps_data.h"
+#include "core/step_guard.h"
 #include "tools/cli.h"
 
 int main(int argc, char** argv) {
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   bool timed_reference = false;  // time the reference field path (after a production warm-up)
   int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
+  bool guards = false;
   std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
   tribo::cli::Args args(argc, argv, "tribo_bench", "");
   while (args.next()) {
@@ -43,6 +45,10 @@ int main(int argc, char** argv) {
     else if (arg == "--jitter") jitter = std::atof(v.c_str());
     else if (arg == "--settled") settled_file = v;
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
+    else if (arg == "--guards") {  // time the step with the step guards after each step, as the runner runs it
+      if (v != "on" && v != "off") args.refuse("--guards " + v + ": allowed: on, off");
+      guards = v == "on";
+    }
     else if (arg == "--timed-path") {
       if (v != "reference" && v != "production") args.refuse("--timed-path " + v + ": allowed: reference, production");
       timed_reference = v == "reference";
@@ -107,7 +113,14 @@ int main(int argc, char** argv) {
   const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
                       near_before = system.field().near_refreshes();
   const auto start = std::chrono::steady_clock::now();
-  if (heights_file.empty()) {
+  if (guards) {
+    tribo::GuardedStepper stepper(system, tribo::StepLimits());
+    for (std::uint64_t s = 0; s < steps; ++s)
+      if (const auto fault = stepper.step()) {
+        std::fprintf(stderr, "tribo_bench: %s\n", fault->message().c_str());
+        return 1;
+      }
+  } else if (heights_file.empty()) {
     system.run(steps);
   } else {
     heights << "# t_s mean_height_m p95_height_m max_height_m\n";

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "core/checkpoint_file.h"
 #include "core/step_guard.h"
@@ -41,17 +42,30 @@ TEST_F(StepGuardTest, NanInOneBeadIsFoundAndNamed) {
 }
 
 TEST_F(StepGuardTest, BeadOutsideTheBoxIsFound) {
-  system_->beads().x[4] = 2 * config_.box_radius;
-  const std::optional<StepFault> fault = check_state(*system_, StepLimits());
+  // (the guards read what the last step's drift surveyed: a bead moved by hand is seen after a step)
+  DemSystem beyond_the_wall = *system_;
+  beyond_the_wall.beads().x[4] = 2 * config_.box_radius;
+  beyond_the_wall.step();
+  const std::optional<StepFault> fault = check_state(beyond_the_wall, StepLimits());
   ASSERT_TRUE(fault.has_value());
   EXPECT_EQ(fault->what, "left the box");
   EXPECT_EQ(fault->bead, 4);
-  system_->beads().x[4] = 0;
-  system_->beads().z[9] = -0.01;  // below the plate by five diameters
-  const std::optional<StepFault> below = check_state(*system_, StepLimits());
+  DemSystem under_the_plate = *system_;
+  under_the_plate.beads().z[9] = -0.01;  // below the plate by five diameters
+  under_the_plate.step();
+  const std::optional<StepFault> below = check_state(under_the_plate, StepLimits());
   ASSERT_TRUE(below.has_value());
   EXPECT_EQ(below->bead, 9);
   EXPECT_NE(below->detail.find("below the plate"), std::string::npos) << below->detail;
+  // a checkpoint restored (no step since) is scanned bead by bead
+  std::stringstream saved;
+  under_the_plate.save(saved);
+  DemSystem restored(config_);
+  restored.restore(saved);
+  ASSERT_EQ(restored.drift_survey(), nullptr);
+  const std::optional<StepFault> scanned = check_state(restored, StepLimits());
+  ASSERT_TRUE(scanned.has_value());
+  EXPECT_EQ(scanned->bead, 9);
 }
 
 TEST_F(StepGuardTest, OverlapDeeperThanTheBoundIsFound) {
