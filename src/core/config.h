@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/calibrated.h"
 #include "core/contact_law.h"
 #include "core/field_settings.h"
 #include "core/shaker.h"
@@ -31,8 +32,8 @@ struct ShakerEnvelope {  // what the hardware can do (docs/rig.md, mini-shaker d
 
 struct ChargingConfig {  // docs/model.md §5
   bool enabled = false;  // mechanics only unless a charging file (config/charging.yaml) turns it on
-  double tunnelling_distance = 1.76e-7;  // δc, m, as calibrated (docs/model.md §7)
-  double relaxation_fraction = 2.88e-8;  // K_r, fraction relaxed per 1 µs step, as calibrated
+  double tunnelling_distance = TRIBO_CALIBRATED_TUNNELLING_DISTANCE;  // δc, m, as calibrated (calibrated.h)
+  double relaxation_fraction = TRIBO_CALIBRATED_RELAXATION_FRACTION;  // K_r per 1 µs step, as calibrated
   double initial_charge = 0;          // q0 per bead, C
   FieldSettings field;                // how the field is computed (reference or production path)
   // Optional fields (docs/model.md §4), off by default; both act on beads and at contacts.

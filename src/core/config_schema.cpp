@@ -1,5 +1,7 @@
 #include "core/config_schema.h"
 
+#include "core/calibrated.h"
+
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -279,9 +281,9 @@ void rig_keys(SchemaBuilder& k) {
 void charging_keys(SchemaBuilder& k) {
   k.flag("enabled", "true", "charge exchange at contacts; without a charging file the tools run mechanics only",
          TRIBO_AT(charging.enabled));
-  k.real("tunnelling_distance", "1.76e-07", over(0, 1e-4), "m", "tunnelling distance δc, as calibrated (docs/model.md §7)",
+  k.real("tunnelling_distance", TRIBO_TEXT_OF(TRIBO_CALIBRATED_TUNNELLING_DISTANCE), over(0, 1e-4), "m", "tunnelling distance δc, as calibrated (docs/model.md §7)",
          TRIBO_AT(charging.tunnelling_distance));
-  k.real("relaxation_fraction", "2.88e-08", within(0, 1), "per µs",
+  k.real("relaxation_fraction", TRIBO_TEXT_OF(TRIBO_CALIBRATED_RELAXATION_FRACTION), within(0, 1), "per µs",
          "K_r, the fraction of the charge difference relaxed per 1 µs, as calibrated",
          TRIBO_AT(charging.relaxation_fraction));
   k.real("initial_charge", "0", within(-1e-9, 1e-9), "C", "q0, every bead's charge at t = 0",
@@ -362,9 +364,8 @@ std::string config_file_header(ConfigFile file) {
   if (file == ConfigFile::rig)
     return "# The rig (docs/model.md §1–3, docs/rig.md). SI units throughout; every key is checked on load, and an "
            "unknown\n# key, a wrong type or an out-of-range value stops the program with a message naming it.\n";
-  // tribo_calibrate --write puts its result and this line into the file: copy both here (the δc and K_r rows)
-  return "# calibrated: tunnelling_distance 1.76e-07 m, relaxation_fraction 2.88e-08 by tribo_calibrate on 2026-12-15 "
-         "(README: Reproducing the study)\n"
+  // tribo_calibrate --write puts its result into core/calibrated.h and this line into the file
+  return "# calibrated: " TRIBO_CALIBRATION_NOTE "\n"
          "# Charge exchange at contacts (docs/model.md §5) and the field (§4), as calibrated (docs/model.md §7). "
          "Every key is\n# checked on load. `--set charging.KEY=VALUE` on the tools overrides one.\n";
 }

@@ -20,7 +20,7 @@ import numpy as np
 from scipy import stats
 
 from tribo_tools import UserError, fits
-from tribo_tools.rig import default_charging_file, default_rig_file
+from tribo_tools.rig import default_charging_file, default_rig_file, package_root
 from tribo_tools.sweep import Spec, add_engine_options, execute, parse_list, slurm_options
 
 DELTA_C_KEY = "charging.tunnelling_distance"
@@ -88,6 +88,29 @@ def write_charging(path, delta_c, relaxation, note):
         text = pattern.sub(lambda m: m.group(1) + ("%.3g" % value), text, count=1)
     text = re.sub(r"^# calibrated: .*\n", "", text, flags=re.M)
     text = "# calibrated: %s\n" % note + text
+    with open(path + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
+
+
+def write_calibrated_header(path, delta_c, relaxation, note):
+    """Sets the calibrated constants in src/core/calibrated.h, where the code's defaults, the configuration
+    schema and the generated charging.yaml take them from (a rebuild follows)."""
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError as error:
+        raise UserError("cannot read %s: %s" % (path, error.strerror))
+    for name, value in (("TRIBO_CALIBRATED_TUNNELLING_DISTANCE", delta_c),
+                        ("TRIBO_CALIBRATED_RELAXATION_FRACTION", relaxation)):
+        pattern = re.compile(r"^(#define %s )(\S+)" % name, re.M)
+        if not pattern.search(text):
+            raise UserError("%s has no '#define %s' to set" % (path, name))
+        text = pattern.sub(lambda m: m.group(1) + ("%.3g" % value), text, count=1)
+    pattern = re.compile(r'^(#define TRIBO_CALIBRATION_NOTE \\\n  )".*"$', re.M)
+    if not pattern.search(text):
+        raise UserError("%s has no TRIBO_CALIBRATION_NOTE to set" % path)
+    text = pattern.sub(lambda m: m.group(1) + '"%s"' % note.replace("\\", "\\\\").replace('"', '\\"'), text, count=1)
     with open(path + ".tmp", "w") as f:
         f.write(text)
     os.replace(path + ".tmp", path)
@@ -255,10 +278,16 @@ def main(argv=None):
         if args.write:
             if not (rate.bracketed and saturation.bracketed):
                 raise UserError("not written: a chosen value lies outside its swept range (see above)")
-            write_charging(charging_file, delta_c, relaxation, "tunnelling_distance %.3g m, relaxation_fraction %.3g "
-                           "by `%s` on %s (report: %s)" % (delta_c, relaxation, command,
-                                                            datetime.date.today().isoformat(),
-                                                            os.path.join(args.out, "calibration.md")))
+            note = "tunnelling_distance %.3g m, relaxation_fraction %.3g by `%s` on %s (report: %s)" % (
+                delta_c, relaxation, command, datetime.date.today().isoformat(), os.path.join(args.out, "calibration.md"))
+            write_charging(charging_file, delta_c, relaxation, note)
+            header = os.path.join(package_root(), "src", "core", "calibrated.h")
+            if os.path.abspath(charging_file) == os.path.join(package_root(), "config", "charging.yaml") and \
+                    os.path.isfile(header):
+                # the package's own defaults: the code and the schema take them from calibrated.h
+                write_calibrated_header(header, delta_c, relaxation, note)
+                print("[tribo_calibrate] wrote them into %s too: rebuild (scripts/run or scripts/test build) so "
+                      "the code's defaults follow" % header)
             print("[tribo_calibrate] wrote tunnelling_distance = %.3g m, relaxation_fraction = %.3g into %s" % (
                 delta_c, relaxation, charging_file))
         print("[tribo_calibrate] report: %s" % os.path.join(os.path.abspath(args.out), "calibration.md"))
