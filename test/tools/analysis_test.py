@@ -187,13 +187,21 @@ class JoinAndFailureTest(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
 
-    def test_the_bags_of_a_resumed_run_join_in_time_order(self):
+    def split(self, seed, first_until, second_from):
+        """A 40 s instrument bag, and two bags of it: up to `first_until` s and from `second_from` s."""
         whole = os.path.join(self.dir, "whole.bag")
-        write_instrument_bag(whole, Q_INF, TAU, 0.2e-6, 40.0, np.random.default_rng(8))
+        write_instrument_bag(whole, Q_INF, TAU, 0.2e-6, 40.0, np.random.default_rng(seed))
         first, second = os.path.join(self.dir, "first.bag"), os.path.join(self.dir, "second.bag")
         with rosbag.Bag(whole) as src, rosbag.Bag(first, "w") as a, rosbag.Bag(second, "w") as b:
             for topic, msg, t in src.read_messages():
-                (a if t.to_sec() < WALL_CLOCK_START + 15.0 else b).write(topic, msg, t)
+                if t.to_sec() < WALL_CLOCK_START + first_until:
+                    a.write(topic, msg, t)
+                if t.to_sec() >= WALL_CLOCK_START + second_from:
+                    b.write(topic, msg, t)
+        return whole, first, second
+
+    def test_the_bags_of_a_resumed_run_join_in_time_order(self):
+        whole, first, second = self.split(8, first_until=15.0, second_from=15.0)
         analyse(os.path.join(self.dir, "whole"), whole)
         analyse(os.path.join(self.dir, "joined"), second, first)  # given out of order
         whole_a = load_yaml(os.path.join(self.dir, "whole", "analysis.yaml"))
@@ -205,15 +213,7 @@ class JoinAndFailureTest(unittest.TestCase):
 
     def test_overlapping_bags_of_a_killed_and_resumed_run_count_each_moment_once(self):
         # killed after its last checkpoint, a run's first bag runs on past where the resumed bag begins
-        whole = os.path.join(self.dir, "whole.bag")
-        write_instrument_bag(whole, Q_INF, TAU, 0.2e-6, 40.0, np.random.default_rng(9))
-        first, second = os.path.join(self.dir, "first.bag"), os.path.join(self.dir, "second.bag")
-        with rosbag.Bag(whole) as src, rosbag.Bag(first, "w") as a, rosbag.Bag(second, "w") as b:
-            for topic, msg, t in src.read_messages():
-                if t.to_sec() < WALL_CLOCK_START + 20.0:
-                    a.write(topic, msg, t)
-                if t.to_sec() >= WALL_CLOCK_START + 15.0:
-                    b.write(topic, msg, t)
+        whole, first, second = self.split(9, first_until=20.0, second_from=15.0)
         analyse(os.path.join(self.dir, "whole"), whole)
         analyse(os.path.join(self.dir, "joined"), first, second)
         whole_a = load_yaml(os.path.join(self.dir, "whole", "analysis.yaml"))
