@@ -182,6 +182,10 @@ if(TRIBO_TESTS)
     set_tests_properties(study_${t} PROPERTIES TIMEOUT 900
                          ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   endforeach()
+  # the fuzz targets (test/fuzz, clang with ASan + UBSan), a short budget each; scripts/fuzz runs longer
+  add_test(NAME fuzz_short COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fuzz --seconds 15 --seed 1)
+  set_tests_properties(fuzz_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
+
   # the pour protocol recorded with rig.launch (a master of its own, so one at a time like the rostests)
   set_tests_properties(study_pour_test.PourRecordingTest PROPERTIES RUN_SERIAL TRUE)
   # every launch file passes roslaunch's check (catkin registers each with ctest too)

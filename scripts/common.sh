@@ -17,6 +17,7 @@ TRIBO_PACKAGES=(
   rviz xvfb xauth libgl1-mesa-dri libosmesa6-dev libgl-dev libx11-dev linux-perf python3-rospy
   libeigen3-dev libyaml-cpp-dev libgtest-dev lammps
   munge slurmctld slurmd slurm-client
+  clang libclang-rt-14-dev
 )
 
 tribo_install() {

@@ -16,9 +16,9 @@ void CellGrid::bin(const double* x, const double* y, const double* z, std::size_
                    double cell_size, const int dims[3]) {
   for (int d = 0; d < 3; ++d) dims_[d] = std::max(1, dims[d]);
   const int count = cells();
-  auto index = [&](double v, int axis) {
-    const int c = static_cast<int>(std::floor((v - origin[axis]) / cell_size));
-    return std::min(std::max(c, 0), dims_[axis] - 1);
+  auto index = [&](double v, int axis) {  // clamped before the cast: a far or non-finite value is a border cell
+    const double c = std::floor((v - origin[axis]) / cell_size);
+    return !(c >= 0) ? 0 : c >= dims_[axis] - 1 ? dims_[axis] - 1 : static_cast<int>(c);
   };
   start_.assign(count + 1, 0);
   cell_of_.resize(n);

@@ -65,7 +65,9 @@ void read_map(const YAML::Node& node, const std::string& prefix, ConfigFile whic
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsMap()) throw ConfigError(file + ": " + (prefix.empty() ? "(top level)" : prefix) + " is not a map of keys");
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string path = (prefix.empty() ? "" : prefix + ".") + it->first.as<std::string>();
+    if (!it->first.IsScalar())  // a list or a map as a key: YAML allows it, a configuration has no such key
+      throw ConfigError(file + ": " + (prefix.empty() ? "(top level)" : prefix) + " has a key that is not a name");
+    const std::string path = (prefix.empty() ? "" : prefix + ".") + it->first.Scalar();
     if (const ConfigKey* key = find_config_key(which, path))
       key->store(c, parse_key(*key, it->second, file));
     else if (is_section(which, path))
@@ -81,13 +83,23 @@ void apply_overrides(YAML::Node& root, const std::vector<const Override*>& overr
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   for (const Override* o : overrides) {
     std::vector<YAML::Node> path{root};
-    std::string rest = o->key;
+    std::string rest = o->key, walked;
     std::size_t dot;
+    // each step of the key must be a map (or not there yet): a scalar or a list in the way is the file's
+    // error, named, not yaml-cpp's exception
+    auto into = [&](const std::string& part) {
+      if (path.back().IsDefined() && !path.back().IsNull() && !path.back().IsMap())
+        throw ConfigError("command line: " + o->key + " = " + o->value + " cannot be set: " +
+                          (walked.empty() ? std::string("the file's top level") : walked) + " is not a map of keys");
+      walked += (walked.empty() ? "" : ".") + part;
+    };
     while ((dot = rest.find('.')) != std::string::npos) {
+      into(rest.substr(0, dot));
       YAML::Node next = path.back()[rest.substr(0, dot)];
       path.push_back(next);
       rest = rest.substr(dot + 1);
     }
+    into(rest);
     try {
       path.back()[rest] = YAML::Load(o->value);
     } catch (const YAML::Exception&) {

@@ -1,6 +1,8 @@
 // DemSystem::save / restore: the checkpoint format. Plain text, one "name count" line per record and
 // its values with 17 significant digits (exact for doubles), so that a checkpoint is readable, diffable
 // and round-trips bit for bit.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <istream>
 #include <limits>
@@ -35,11 +37,20 @@ std::vector<double> take(std::istream& in, const char* name, std::size_t expecte
   if (expected != SIZE_MAX && n != expected)
     throw std::runtime_error(std::string("checkpoint: record '") + name + "' has " + std::to_string(n) +
                              " values, expected " + std::to_string(expected));
-  std::vector<double> v(n);
-  for (double& x : v) {
+  // no record of a bed holds more (10⁷ beads × 7 per contact): a larger count is a damaged file, refused
+  // before anything is allocated for it
+  if (n > 100000000)
+    throw std::runtime_error(std::string("checkpoint: record '") + name + "' claims " + std::to_string(n) + " values");
+  std::vector<double> v;
+  v.reserve(std::min<std::size_t>(n, 1 << 20));
+  for (std::size_t k = 0; k < n; ++k) {
     std::string word;
     if (!(in >> word)) throw std::runtime_error(std::string("checkpoint: record '") + name + "' is cut short");
-    x = std::stod(word);  // reads "inf", "nan" and hex floats too
+    try {
+      v.push_back(std::stod(word));  // reads "inf", "nan" and hex floats too
+    } catch (const std::exception&) {  // not a number, or beyond a double's range
+      throw std::runtime_error(std::string("checkpoint: record '") + name + "' holds '" + word + "', not a number");
+    }
   }
   return v;
 }
@@ -96,6 +107,10 @@ void DemSystem::restore(std::istream& in) {
     throw std::runtime_error("checkpoint: not a tribo_rig checkpoint (first line '" + line + "')");
   const std::size_t per_pair = line == kMagicVersion1 ? 7 : 6;  // i, j, ξ, S (version 1: and a zero)
   const std::vector<double> header = take(in, "time_steps_beads", 3);
+  // whole, finite counts, or the casts below would be undefined
+  if (!std::isfinite(header[0]) || !(header[1] >= 0 && header[1] < 1e18 && header[1] == std::floor(header[1])) ||
+      !(header[2] >= 0 && header[2] <= 1e7 && header[2] == std::floor(header[2])))
+    throw std::runtime_error("checkpoint: record 'time_steps_beads' is not a time, a step count and a bead count");
   const std::size_t n = static_cast<std::size_t>(header[2]);
   std::vector<double> x = take(in, "x", n), y = take(in, "y", n), z = take(in, "z", n);
   std::vector<double> vx = take(in, "vx", n), vy = take(in, "vy", n), vz = take(in, "vz", n);
@@ -118,6 +133,22 @@ void DemSystem::restore(std::istream& in) {
   std::string end;
   if (!(in >> end) || end != "end") throw std::runtime_error("checkpoint: missing 'end' (file cut short?)");
   if (pairs.size() % per_pair || drives.size() % 6) throw std::runtime_error("checkpoint: malformed contact or drive records");
+
+  // what the state's arithmetic needs: finite positions, velocities and charges, positive radii, whole
+  // indices and counts (a damaged file is refused here, before any cast or cell index is taken from it)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double values[] = {x[i], y[i], z[i], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], charge[i], bx[i], by[i], bz[i]};
+    for (double v : values)
+      if (!std::isfinite(v)) throw std::runtime_error("checkpoint: bead " + std::to_string(i) + " has a non-finite value");
+    if (!(radius[i] > 0 && radius[i] < 1))
+      throw std::runtime_error("checkpoint: bead " + std::to_string(i) + " has a radius outside (0, 1) m");
+  }
+  auto whole = [](double v, double most) { return v >= 0 && v <= most && v == std::floor(v); };
+  for (std::size_t p = 0; p + per_pair <= pairs.size(); p += per_pair)
+    if (!whole(pairs[p], double(n) - 1) || !whole(pairs[p + 1], double(n) - 1))
+      throw std::runtime_error("checkpoint: a pair contact names a bead that is not there");
+  for (int t = 0; t < kContactTypes; ++t)
+    if (!whole(counters[4 * t], 1e18)) throw std::runtime_error("checkpoint: a collision count is not a whole number");
 
   beads_ = Beads();
   max_radius_ = 0;

@@ -65,7 +65,8 @@ void NeighbourList::rebuild(const Beads& b) {
   }
   const double lo = -box_radius_ - cutoff_;
   const int nxy = std::max(1, static_cast<int>(std::floor(2 * (box_radius_ + cutoff_) / cutoff_)));
-  const int nz = std::max(1, std::min(4096, static_cast<int>(std::floor((zmax - zmin) / cutoff_)) + 1));
+  const double layers = std::floor((zmax - zmin) / cutoff_);  // clamped before the cast (a bead far out)
+  const int nz = !(layers < 4095) ? 4096 : std::max(1, static_cast<int>(layers) + 1);  // NaN: the most
   const int cells = nxy * nxy * nz;
   // headroom so that a bed that rises or a list that grows rarely allocates during a run
   if (static_cast<std::size_t>(cells + 1) > grid_.cell_capacity()) {

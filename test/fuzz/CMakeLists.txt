@@ -1,0 +1,23 @@
+# The fuzz targets (scripts/fuzz; README "Faults and recovery"): libFuzzer with AddressSanitizer and
+# UndefinedBehaviorSanitizer, Debian's clang. A project of its own, so that the package's build stays gcc.
+cmake_minimum_required(VERSION 3.16)
+project(tribo_fuzz CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+file(GLOB CORE_SOURCES ${ROOT}/src/core/*.cpp)
+set(SANITIZE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+add_library(fuzz_core STATIC ${CORE_SOURCES} ${ROOT}/src/tools/run_checkpoint.cpp)
+target_include_directories(fuzz_core PUBLIC ${ROOT}/src)
+target_compile_options(fuzz_core PUBLIC -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                       -fno-omit-frame-pointer)
+target_compile_definitions(fuzz_core PUBLIC TRIBO_SOURCE_DIR="${ROOT}")
+target_link_libraries(fuzz_core PUBLIC yaml-cpp Threads::Threads)
+foreach(target config checkpoint lammps_data)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_compile_options(fuzz_${target} PRIVATE ${SANITIZE})
+  target_link_options(fuzz_${target} PRIVATE ${SANITIZE})
+  target_link_libraries(fuzz_${target} fuzz_core)
+endforeach()
