@@ -177,8 +177,7 @@ std::string envelope_violation(const ShakerEnvelope& e, double frequency, double
     why << "frequency " << frequency << " Hz is outside " << e.min_frequency
         << " <= frequency <= " << e.max_frequency << " Hz";
   else {
-    const double omega = 2 * M_PI * frequency;
-    const double gamma = gravity > 0 ? amplitude * omega * omega / gravity : 0.0;
+    const double gamma = relative_acceleration(amplitude, frequency, gravity);
     if (gamma > e.max_relative_acceleration)
       why << "relative acceleration A w^2/g = " << gamma << " exceeds "
           << e.max_relative_acceleration;
