@@ -21,6 +21,7 @@
 #include <tribo_rig/ShakerDrive.h>
 
 #include "core/bed.h"
+#include "core/checkpoint_file.h"
 #include "core/step_guard.h"
 #include "ros/node_config.h"
 #include "ros/msg_conversion.h"
@@ -124,6 +125,9 @@ class Simulator {
     pnh.param<std::string>("checkpoint", checkpoint_in_, "");
     // where a step guard's fault leaves the state one step before (default: the ROS log directory's parent)
     pnh.param<std::string>("fault_checkpoint", fault_checkpoint_, ros_home() + "/checkpoint.before_fault");
+    // periodic checkpoints of the running bed (docs/faults.md), the one before kept as .previous; 0: none
+    checkpoint_every_ = checked_param(pnh, kNode, "checkpoint_every", 10.0, 0.0, 1e6, "s of sim time (0: none)");
+    pnh.param<std::string>("checkpoint_path", checkpoint_path_, ros_home() + "/simulator.checkpoint");
     pnh.param<bool>("wait_for_shaker", wait_for_shaker_, false);
     std::string topics;
     pnh.param<std::string>("wait_for_subscribers", topics, "");
@@ -153,6 +157,16 @@ class Simulator {
     return 1;
   }
 
+  void save_periodic_checkpoint() {
+    std::ostringstream text;
+    system_->save(text);
+    try {
+      write_file_atomically(checkpoint_path_, text.str(), true);
+    } catch (const std::runtime_error& e) {
+      ROS_ERROR("%s: %s", kNode, e.what());  // the run goes on; the previous checkpoint stays
+    }
+  }
+
   int run() {
     publish_clock(0);
     build();
@@ -169,6 +183,8 @@ class Simulator {
     const double sim_start = system_->time();
     outputs_->emit(step_, *system_, sink_);
     publish_tf();
+    const std::uint64_t checkpoint_steps =
+        checkpoint_every_ > 0 ? std::max<std::uint64_t>(1, std::llround(checkpoint_every_ / config_.time_step)) : 0;
     while (ros::ok() && step_ < total) {
       if (!stepper_ || guarded_ != system_.get()) {  // a new system after ~reset: guard that one
         stepper_ = std::make_unique<GuardedStepper>(*system_, StepLimits());
@@ -177,6 +193,7 @@ class Simulator {
       const std::optional<StepFault> fault = stepper_->step();
       ++step_;
       if (fault) return stop_on_fault(*fault);
+      if (checkpoint_steps && step_ % checkpoint_steps == 0) save_periodic_checkpoint();
       outputs_->emit(step_, *system_, sink_);
       if (sink_.take_cloud()) {
         to_cloud(system_->beads(), system_->time(), cloud_);
@@ -199,6 +216,7 @@ class Simulator {
         }
       }
     }
+    if (checkpoint_steps && !ros::ok()) save_periodic_checkpoint();  // shut down early: keep where it was
     publish_clock(system_->time());
     ROS_INFO("%s: done at t = %.3f s, Q = %.4f nC/g", kNode, system_->time(),
              1e6 * system_->bead_charge() / outputs_->bed_mass());
@@ -347,7 +365,8 @@ class Simulator {
   ros::NodeHandle& nh_;
   RigConfig config_;
   double real_time_cap_ = 0;
-  std::string checkpoint_in_, fault_checkpoint_;
+  std::string checkpoint_in_, fault_checkpoint_, checkpoint_path_;
+  double checkpoint_every_ = 10;  // s of sim time
   bool wait_for_shaker_ = false, drive_seen_ = false;
   std::vector<std::string> wait_topics_;
   double wait_timeout_ = 30;
