@@ -28,7 +28,11 @@ class ServicesTest(unittest.TestCase):
         for name in ("simulator/save_checkpoint", "simulator/reset", "electrometer/measure"):
             rospy.wait_for_service(name, timeout=60)
         start = time.monotonic()
-        while rospy.get_time() < 0.6 and time.monotonic() - start < 120:
+        # on a loaded machine the subscription may connect late: wait for its own bed/charge past 0.6 s
+        while time.monotonic() - start < 120:
+            with lock:
+                if charges and charges[-1][0] >= 0.6:
+                    break
             time.sleep(0.02)
         reading = rospy.ServiceProxy("electrometer/measure", Measure)().reading
         self.assertTrue(reading.valid)
@@ -56,6 +60,20 @@ class ServicesTest(unittest.TestCase):
         self.assertTrue(dropped and min(dropped) < 0.2 * before[-1],
                         f"charge did not restart: before {before[-1]}, after {min(dropped) if dropped else None}")
 
+    def test_periodic_checkpoints_are_whole_and_follow_the_run(self):
+        # ~checkpoint_every 0.2 s (services.test): a whole checkpoint, and the one before it kept, earlier
+        path = os.path.join(os.environ["ROS_HOME"], "services_test.checkpoint")
+        start = time.monotonic()
+        while time.monotonic() - start < 120 and not os.path.exists(path + ".previous"):
+            time.sleep(0.05)
+        stamps = []
+        for name in (path + ".previous", path):
+            with open(name) as f:
+                text = f.read()
+            self.assertTrue(text.startswith("tribo_rig_checkpoint 2\n"), name + ": not a checkpoint")
+            self.assertTrue(text.endswith("end\n"), name + ": cut short")
+            stamps.append(float(text.split("\n")[2].split()[0]))
+        self.assertLess(stamps[0], stamps[1], "the kept checkpoint is not the earlier one")
 
 if __name__ == "__main__":
     rostest.rosrun("tribo_rig", "services", ServicesTest)
