@@ -50,6 +50,7 @@ void DemSystem::reset_contacts() {
 }
 
 void DemSystem::apply_drive(const ShakerDrive& drive) {
+  shaker_.forget_before(time_);  // drives superseded before now: a rig commanded often keeps a short list
   shaker_.apply(drive);
   plate_ = shaker_.at(time_);
 }

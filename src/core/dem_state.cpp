@@ -15,8 +15,11 @@
 namespace tribo {
 namespace {
 
-// Version 2 dropped a never-written per-pair "charge moved" value; version 1 files still load.
-constexpr const char* kMagic = "tribo_rig_checkpoint 2";
+// Version 2 dropped a never-written per-pair "charge moved" value; version 3 keeps each drive's start
+// amplitude (the drives before the one in force are forgotten, so the motion cannot be rebuilt from rest).
+// Versions 1 and 2 still load.
+constexpr const char* kMagic = "tribo_rig_checkpoint 3";
+constexpr const char* kMagicVersion2 = "tribo_rig_checkpoint 2";
 constexpr const char* kMagicVersion1 = "tribo_rig_checkpoint 1";
 
 void put(std::ostream& out, const char* name, const double* v, std::size_t n) {
@@ -93,8 +96,11 @@ void DemSystem::save(std::ostream& out) const {
   }
   put(out, "pair_contacts", pairs);
   std::vector<double> drives;
-  for (const ShakerDrive& d : shaker_.drives())
-    drives.insert(drives.end(), {d.t0, d.enabled ? 1.0 : 0.0, d.frequency, d.amplitude, d.phase, d.ramp_duration});
+  for (const ShakerMotion::Applied& a : shaker_.applied()) {
+    const ShakerDrive& d = a.drive;
+    drives.insert(drives.end(),
+                  {d.t0, d.enabled ? 1.0 : 0.0, d.frequency, d.amplitude, d.phase, d.ramp_duration, a.start_amplitude});
+  }
   put(out, "drives", drives);
   out << "end\n";
   if (!out) throw std::runtime_error("checkpoint: write failed");
@@ -103,8 +109,9 @@ void DemSystem::save(std::ostream& out) const {
 void DemSystem::restore(std::istream& in) {
   std::string line;
   std::getline(in, line);
-  if (line != kMagic && line != kMagicVersion1)
+  if (line != kMagic && line != kMagicVersion2 && line != kMagicVersion1)
     throw std::runtime_error("checkpoint: not a tribo_rig checkpoint (first line '" + line + "')");
+  const std::size_t per_drive = line == kMagic ? 7 : 6;  // t0, enabled, ν, A, phase, ramp (version 3: A at t0)
   const std::size_t per_pair = line == kMagicVersion1 ? 7 : 6;  // i, j, ξ, S (version 1: and a zero)
   const std::vector<double> header = take(in, "time_steps_beads", 3);
   // whole, finite counts, or the casts below would be undefined
@@ -132,7 +139,7 @@ void DemSystem::restore(std::istream& in) {
   const std::vector<double> drives = take(in, "drives");
   std::string end;
   if (!(in >> end) || end != "end") throw std::runtime_error("checkpoint: missing 'end' (file cut short?)");
-  if (pairs.size() % per_pair || drives.size() % 6) throw std::runtime_error("checkpoint: malformed contact or drive records");
+  if (pairs.size() % per_pair || drives.size() % per_drive) throw std::runtime_error("checkpoint: malformed contact or drive records");
 
   // what the state's arithmetic needs: finite positions, velocities and charges, positive radii, whole
   // indices and counts (a damaged file is refused here, before any cast or cell index is taken from it)
@@ -193,9 +200,21 @@ void DemSystem::restore(std::istream& in) {
     restored.transferred[t] = counters[4 * t + 2];
     restored.relaxed[t] = counters[4 * t + 3];
   }
-  shaker_ = ShakerMotion();
-  for (std::size_t d = 0; d < drives.size(); d += 6)
-    shaker_.apply({drives[d], drives[d + 1] != 0, drives[d + 2], drives[d + 3], drives[d + 4], drives[d + 5]});
+  try {
+    if (per_drive == 7) {
+      std::vector<ShakerMotion::Applied> applied;
+      for (std::size_t d = 0; d < drives.size(); d += 7)
+        applied.push_back({{drives[d], drives[d + 1] != 0, drives[d + 2], drives[d + 3], drives[d + 4], drives[d + 5]},
+                           drives[d + 6]});
+      shaker_ = ShakerMotion::restore(applied);
+    } else {  // versions 1 and 2: every drive from rest, rebuilt by applying them
+      shaker_ = ShakerMotion();
+      for (std::size_t d = 0; d < drives.size(); d += 6)
+        shaker_.apply({drives[d], drives[d + 1] != 0, drives[d + 2], drives[d + 3], drives[d + 4], drives[d + 5]});
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("checkpoint: drives: ") + e.what());
+  }
   steps_ = static_cast<std::uint64_t>(header[1]);
   field_.reset();
   set_time(header[0]);

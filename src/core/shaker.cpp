@@ -25,8 +25,33 @@ void ShakerMotion::apply(const ShakerDrive& drive) {
 
 std::vector<ShakerDrive> ShakerMotion::drives() const {
   std::vector<ShakerDrive> d;
-  for (std::size_t k = 1; k < segments_.size(); ++k) d.push_back(segments_[k].drive);
+  for (const Segment& s : segments_)
+    if (s.drive.t0 > -std::numeric_limits<double>::infinity()) d.push_back(s.drive);
   return d;
+}
+
+void ShakerMotion::forget_before(double t) {
+  std::size_t in_force = 0;  // the last segment with t0 <= t
+  while (in_force + 1 < segments_.size() && segments_[in_force + 1].drive.t0 <= t) ++in_force;
+  if (in_force > 0) segments_.erase(segments_.begin(), segments_.begin() + static_cast<std::ptrdiff_t>(in_force));
+}
+
+std::vector<ShakerMotion::Applied> ShakerMotion::applied() const {
+  std::vector<Applied> a;
+  for (const Segment& s : segments_)
+    if (s.drive.t0 > -std::numeric_limits<double>::infinity()) a.push_back({s.drive, s.start_amplitude});
+  return a;
+}
+
+ShakerMotion ShakerMotion::restore(const std::vector<Applied>& drives) {
+  ShakerMotion m;
+  for (const Applied& a : drives) {
+    if (!(a.drive.t0 >= m.segments_.back().drive.t0))
+      throw std::invalid_argument("shaker drive t0 goes back in time");
+    if (a.drive.t0 == m.segments_.back().drive.t0 && m.segments_.size() > 1) m.segments_.pop_back();
+    m.segments_.push_back({a.drive, a.start_amplitude});
+  }
+  return m;  // (the rest before a first drive kept after forgetting is never asked for again)
 }
 
 ShakerDrive ShakerMotion::continued(double t0, bool enabled, double frequency, double amplitude,

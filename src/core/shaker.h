@@ -48,9 +48,20 @@ class ShakerMotion {
   PlateState at(double t) const;
   const ShakerDrive& drive_at(double t) const;
   const ShakerDrive& latest() const { return segments_.back().drive; }
-  // The drives applied, in order (the rest state before the first is implied): apply() them to a
-  // fresh ShakerMotion to rebuild this one.
+  // The drives applied, in order (the rest state before the first is implied, unless forgotten).
   std::vector<ShakerDrive> drives() const;
+
+  // Forgets the drives that no time from t on can see (each superseded by a later one with t0 <= t): the
+  // motion at t and after is unchanged, and a run whose drive changes often keeps a short list.
+  void forget_before(double t);
+  // Each drive held with the amplitude in force at its t0 (where its ramp starts), for checkpoints;
+  // restore() makes the same motion from them, bit for bit, forgotten drives or not.
+  struct Applied {
+    ShakerDrive drive;
+    double start_amplitude;  // m
+  };
+  std::vector<Applied> applied() const;
+  static ShakerMotion restore(const std::vector<Applied>& drives);
 
  private:
   struct Segment {

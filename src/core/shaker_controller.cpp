@@ -41,7 +41,8 @@ double ShakerController::effective_t0(double requested, double now) const {
   return std::max({requested, now + lead_, motion_.latest().t0});
 }
 
-DriveChange ShakerController::apply(const ShakerDrive& drive, const std::string& event) {
+DriveChange ShakerController::apply(const ShakerDrive& drive, const std::string& event, double now) {
+  motion_.forget_before(now);  // drives superseded before now are never seen again: a short list
   motion_.apply(drive);
   last_event_ = event;
   return {true, event, drive};
@@ -58,7 +59,7 @@ DriveChange ShakerController::set_drive(const DriveRequest& r, double now) {
   std::ostringstream what;
   what << "drive from t0 = " << t0 << " s: " << r.frequency << " Hz, " << r.amplitude << " m, ramp "
        << r.ramp_duration << " s";
-  return apply(motion_.continued(t0, true, r.frequency, r.amplitude, r.ramp_duration), what.str());
+  return apply(motion_.continued(t0, true, r.frequency, r.amplitude, r.ramp_duration), what.str(), now);
 }
 
 // A start or a stop ramps the amplitude over one period at least: a plate does not jump (a step in z_p
@@ -73,7 +74,7 @@ DriveChange ShakerController::start(double now) {
   const double amplitude = in_force.amplitude > 0 ? in_force.amplitude : configured_.amplitude;
   const double frequency = in_force.frequency > 0 ? in_force.frequency : configured_.frequency;
   return apply(motion_.continued(t0, true, frequency, amplitude, start_stop_ramp(frequency)),
-               "started at t0 = " + std::to_string(t0) + " s");
+               "started at t0 = " + std::to_string(t0) + " s", now);
 }
 
 DriveChange ShakerController::stop(double now) {
@@ -81,7 +82,7 @@ DriveChange ShakerController::stop(double now) {
   const ShakerDrive& in_force = motion_.latest();
   return apply(motion_.continued(t0, false, in_force.frequency, in_force.amplitude,
                                  start_stop_ramp(in_force.frequency)),
-               "stopped at t0 = " + std::to_string(t0) + " s");
+               "stopped at t0 = " + std::to_string(t0) + " s", now);
 }
 
 PlateState ShakerController::sense(double t) {

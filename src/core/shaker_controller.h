@@ -51,7 +51,7 @@ class ShakerController {
  private:
   double effective_t0(double requested, double now) const;
   double start_stop_ramp(double frequency) const;
-  DriveChange apply(const ShakerDrive& drive, const std::string& event);
+  DriveChange apply(const ShakerDrive& drive, const std::string& event, double now);
 
   ShakerEnvelope envelope_;
   ShakerDrive configured_;  // rig.yaml's drive: what start() resumes when nothing was driven yet

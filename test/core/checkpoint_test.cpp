@@ -51,7 +51,8 @@ TEST(CheckpointTest, ChargesAndWallAccountsSurviveTheRoundTrip) {
 }
 
 TEST(CheckpointTest, VersionOneCheckpointStillLoads) {
-  // version 1 carried a seventh, always-zero value per pair contact; a run saved then restores the same
+  // version 1 carried a seventh, always-zero value per pair contact, and its drives no start amplitude
+  // (rebuilt from rest); a run saved then restores the same
   // (an 8 g bed: two layers, so pairs are in contact; mechanics only, which restores bit for bit)
   const RigConfig c = testing::bed_rig(8e-3);
   DemSystem s(c);
@@ -63,10 +64,20 @@ TEST(CheckpointTest, VersionOneCheckpointStillLoads) {
   std::ostringstream old;
   std::string word;
   std::getline(in, word);
-  ASSERT_EQ(word, "tribo_rig_checkpoint 2");
+  ASSERT_EQ(word, "tribo_rig_checkpoint 3");
   old << "tribo_rig_checkpoint 1\n";
   std::size_t pair_values = 0;
   while (in >> word) {
+    if (word == "drives") {  // version 3: seven values per drive, the last the start amplitude
+      std::size_t n;
+      in >> n;
+      old << word << ' ' << n / 7 * 6 << '\n';
+      for (std::size_t k = 0; k < n; ++k) {
+        in >> word;
+        if (k % 7 != 6) old << word << '\n';
+      }
+      continue;
+    }
     if (word != "pair_contacts") {
       old << word << '\n';
       continue;
@@ -90,6 +101,30 @@ TEST(CheckpointTest, VersionOneCheckpointStillLoads) {
   back.run(2000);
   EXPECT_EQ(back.beads().x, s.beads().x);
   EXPECT_EQ(back.beads().wz, s.beads().wz);
+}
+
+TEST(CheckpointTest, ManyDriveChangesKeepAShortListAndRestoreMidRamp) {
+  // a rig commanded every millisecond forgets the drives superseded before now; a checkpoint taken in the
+  // middle of a ramp (its start amplitude from a forgotten drive) restores bit for bit
+  const RigConfig c = testing::bed_rig(1e-3);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  for (int k = 0; k < 500; ++k) {
+    s.apply_drive(s.shaker().continued(s.time() + 0.002, true, 20, k % 2 ? 1.5e-3 : 1.4e-3, 0.0));
+    s.run(1000);  // 1 ms between commands
+  }
+  s.run(3000);  // the last ones take effect
+  EXPECT_LE(s.shaker().drives().size(), 4u) << "the drive list grows with the commands";
+  s.apply_drive(s.shaker().continued(s.time(), true, 25, 0.8e-3, 0.05));  // a ramp from 1.5 mm
+  s.run(20000);  // mid-ramp
+  std::stringstream checkpoint;
+  s.save(checkpoint);
+  DemSystem back(c);
+  back.restore(checkpoint);
+  s.run(40000);
+  back.run(40000);
+  EXPECT_EQ(back.plate().displacement, s.plate().displacement);
+  EXPECT_EQ(back.beads().z, s.beads().z);
 }
 
 TEST(CheckpointTest, TruncatedOrForeignFileIsRefusedWithItsReason) {

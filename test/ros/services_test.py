@@ -42,7 +42,7 @@ class ServicesTest(unittest.TestCase):
         self.assertTrue(saved.success, saved.message)
         with open(path) as f:
             text = f.read()
-        self.assertTrue(text.startswith("tribo_rig_checkpoint 2\n"))
+        self.assertTrue(text.startswith("tribo_rig_checkpoint 3\n"))
         self.assertIn("\ncharge 95\n", text)
         t_reset = rospy.get_time()
         reset = rospy.ServiceProxy("simulator/reset", Trigger)()
@@ -70,7 +70,7 @@ class ServicesTest(unittest.TestCase):
         for name in (path + ".previous", path):
             with open(name) as f:
                 text = f.read()
-            self.assertTrue(text.startswith("tribo_rig_checkpoint 2\n"), name + ": not a checkpoint")
+            self.assertTrue(text.startswith("tribo_rig_checkpoint 3\n"), name + ": not a checkpoint")
             self.assertTrue(text.endswith("end\n"), name + ": cut short")
             stamps.append(float(text.split("\n")[2].split()[0]))
         self.assertLess(stamps[0], stamps[1], "the kept checkpoint is not the earlier one")
