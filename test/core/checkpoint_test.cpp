@@ -11,6 +11,19 @@
 namespace tribo {
 namespace {
 
+// A system restored from `saved` and `original` both run `steps` more: the same plate and beads, bit for bit.
+void expect_restored_run_continues_alike(DemSystem& original, const RigConfig& c, std::istream& saved,
+                                         std::uint64_t steps) {
+  DemSystem back(c);
+  back.restore(saved);
+  original.run(steps);
+  back.run(steps);
+  EXPECT_EQ(back.plate().displacement, original.plate().displacement);
+  EXPECT_EQ(back.beads().x, original.beads().x);
+  EXPECT_EQ(back.beads().z, original.beads().z);
+  EXPECT_EQ(back.beads().wz, original.beads().wz);
+}
+
 TEST(CheckpointTest, RestoredRunContinuesBitForBit) {
   // mechanics only: a vibrated 8 g bed saved mid-run and restored into a new system continues exactly
   // as the uninterrupted run (contacts, neighbour list, drives and all)
@@ -66,41 +79,30 @@ TEST(CheckpointTest, VersionOneCheckpointStillLoads) {
   std::getline(in, word);
   ASSERT_EQ(word, "tribo_rig_checkpoint 3");
   old << "tribo_rig_checkpoint 1\n";
-  std::size_t pair_values = 0;
-  while (in >> word) {
-    if (word == "drives") {  // version 3: seven values per drive, the last the start amplitude
-      std::size_t n;
-      in >> n;
-      old << word << ' ' << n / 7 * 6 << '\n';
-      for (std::size_t k = 0; k < n; ++k) {
-        in >> word;
-        if (k % 7 != 6) old << word << '\n';
-      }
-      continue;
-    }
-    if (word != "pair_contacts") {
-      old << word << '\n';
-      continue;
-    }
+  // a record of `per` values per item, rewritten with `old_per` (dropping the extra value, or adding a 0)
+  auto rewrite = [&](std::size_t per, std::size_t old_per) {
     std::size_t n;
     in >> n;
-    ASSERT_GT(n, 0u) << "the test needs pairs in contact";
-    old << word << ' ' << n / 6 * 7 << '\n';
+    old << word << ' ' << n / per * old_per << '\n';
     for (std::size_t k = 0; k < n; ++k) {
       in >> word;
-      old << word << '\n';
-      if (k % 6 == 5) old << "0\n";
+      if (k % per < old_per) old << word << '\n';
+      if (old_per > per && k % per == per - 1) old << "0\n";
     }
-    pair_values = n;
+    return n;
+  };
+  std::size_t pair_values = 0;
+  while (in >> word) {
+    if (word == "drives")  // version 3: seven values per drive, the last the start amplitude
+      rewrite(7, 6);
+    else if (word == "pair_contacts")  // version 1: a seventh value per contact, always 0
+      pair_values = rewrite(6, 7);
+    else
+      old << word << '\n';
   }
   ASSERT_GT(pair_values, 0u);
-  DemSystem back(c);
   std::istringstream old_in(old.str());
-  back.restore(old_in);
-  s.run(2000);
-  back.run(2000);
-  EXPECT_EQ(back.beads().x, s.beads().x);
-  EXPECT_EQ(back.beads().wz, s.beads().wz);
+  expect_restored_run_continues_alike(s, c, old_in, 2000);
 }
 
 TEST(CheckpointTest, ManyDriveChangesKeepAShortListAndRestoreMidRamp) {
@@ -119,12 +121,7 @@ TEST(CheckpointTest, ManyDriveChangesKeepAShortListAndRestoreMidRamp) {
   s.run(20000);  // mid-ramp
   std::stringstream checkpoint;
   s.save(checkpoint);
-  DemSystem back(c);
-  back.restore(checkpoint);
-  s.run(40000);
-  back.run(40000);
-  EXPECT_EQ(back.plate().displacement, s.plate().displacement);
-  EXPECT_EQ(back.beads().z, s.beads().z);
+  expect_restored_run_continues_alike(s, c, checkpoint, 40000);
 }
 
 TEST(CheckpointTest, TruncatedOrForeignFileIsRefusedWithItsReason) {
