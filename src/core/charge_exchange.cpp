@@ -9,16 +9,6 @@ void ChargeExchange::configure(const ChargingLaw& law, double wall_potential) {
   wall_potential_ = wall_potential;
 }
 
-double ChargeExchange::record_contact(const Contact& contact, double& area, ContactType type) {
-  const double area_before = area;
-  area = contact.area();
-  if (area_before == 0) {
-    ++counters_.count[type];
-    counters_.impact_speed_sum[type] += contact.approach_speed();
-  }
-  return area - area_before;
-}
-
 void ChargeExchange::at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate,
                              const Contact& contact, int i, int j, double area_growth) {
   double* q = beads.charge.data();

@@ -37,7 +37,16 @@ class ChargeExchange {
 
   // The contact's area this step into `area` (m², kept per contact between steps; 0 while apart) and
   // the collision counted when the episode begins. Returns ΔS = S(t) − S(t − dt), m².
-  double record_contact(const Contact& contact, double& area, ContactType type);
+  // Inline: the pair and wall loops call it at every contact of every step.
+  double record_contact(const Contact& contact, double& area, ContactType type) {
+    const double area_before = area;
+    area = contact.area();
+    if (area_before == 0) {
+      ++counters_.count[type];
+      counters_.impact_speed_sum[type] += contact.approach_speed();
+    }
+    return area - area_before;
+  }
 
   // Transfer while S grows, relaxation while it shrinks, between beads i and j.
   void at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate, const Contact& contact, int i,
