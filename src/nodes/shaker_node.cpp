@@ -25,6 +25,36 @@ namespace {
 
 const char* const kNode = "shaker";
 
+// Each command gets its log line while commands come slowly (a lab user at a terminal). A client commanding
+// faster, up to the 1 kHz of test/ros/load.test, gets one summary line per second of wall time instead: a
+// log line per command would cost roslaunch and rosout more than the commands cost the rig. Nothing is
+// hidden: every change is on shaker/drive, every refusal's reason in its service reply and on /diagnostics.
+class CommandLog {
+ public:
+  void log(bool accepted, const std::string& what) {
+    const ros::WallTime now = ros::WallTime::now();
+    if ((now - second_start_).toSec() >= 1.0) {
+      if (accepted_unlogged_ + refused_unlogged_ > 0)
+        ROS_INFO("%s: %ld more changes and %ld more refusals in the last second, not logged one by one",
+                 kNode, accepted_unlogged_, refused_unlogged_);
+      second_start_ = now;
+      logged_ = accepted_unlogged_ = refused_unlogged_ = 0;
+    }
+    if (logged_ < kLinesPerSecond) {
+      ++logged_;
+      if (accepted) ROS_INFO("%s: %s", kNode, what.c_str());
+      else ROS_WARN("%s: refused %s; the drive is unchanged", kNode, what.c_str());
+    } else {
+      ++(accepted ? accepted_unlogged_ : refused_unlogged_);
+    }
+  }
+
+ private:
+  static constexpr long kLinesPerSecond = 10;
+  ros::WallTime second_start_;
+  long logged_ = 0, accepted_unlogged_ = 0, refused_unlogged_ = 0;
+};
+
 // The node: services and /clock in, shaker/drive and shaker/state out, the core ShakerController between.
 class ShakerNode {
  public:
@@ -34,7 +64,8 @@ class ShakerNode {
     gravity_ = config.gravity;
     const double lead = checked_param(pnh, kNode, "command_lead", 0.02, 0.0, 10.0, "s of sim time");
     shaker_.emplace(config, lead, static_cast<unsigned>(config.seed) + 17u);
-    drive_pub_ = nh.advertise<tribo_rig::ShakerDrive>("shaker/drive", 1, true);
+    // a queue, not 1: a client commanding at 1 kHz must not have a drive dropped on its way (test/ros/load.test)
+    drive_pub_ = nh.advertise<tribo_rig::ShakerDrive>("shaker/drive", 10000, true);
     state_pub_ = nh.advertise<tribo_rig::ShakerState>(kShakerStateTopic, 1000);
     clock_sub_ = nh.subscribe("/clock", 100, &ShakerNode::on_clock, this);
     set_srv_ = nh.advertiseService("shaker/set_drive", &ShakerNode::on_set_drive, this);
@@ -49,6 +80,7 @@ class ShakerNode {
   // the laser sensor: every sample time k/rate up to the new sim time, in order
   void on_clock(const rosgraph_msgs::Clock& c) {
     now_ = c.clock.toSec();
+    update_diagnostics();
     updater_.update();
     if (state_rate_ <= 0) return;
     const double period = 1.0 / state_rate_;
@@ -62,15 +94,23 @@ class ShakerNode {
     }
   }
 
-  // publishes an accepted change, logs a refused one
+  // publishes an accepted change; logs both; /diagnostics at once, at most 10 times per second of wall time
   void report(const DriveChange& change, const char* what) {
-    if (change.accepted) {
-      drive_pub_.publish(to_msg(change.drive));
-      ROS_INFO("%s: %s", kNode, change.reason.c_str());
-    } else {
-      ROS_WARN("%s: refused %s: %s; the drive is unchanged", kNode, what, change.reason.c_str());
+    if (change.accepted) drive_pub_.publish(to_msg(change.drive));
+    log_.log(change.accepted, change.accepted ? change.reason : std::string(what) + ": " + change.reason);
+    diagnostics_pending_ = true;
+    update_diagnostics();
+  }
+
+  // the news of a change on /diagnostics at once, unless it went out less than 0.1 s ago: then at the
+  // first /clock after that
+  void update_diagnostics() {
+    const ros::WallTime now = ros::WallTime::now();
+    if (diagnostics_pending_ && (now - last_forced_update_).toSec() >= 0.1) {
+      last_forced_update_ = now;
+      diagnostics_pending_ = false;
+      updater_.force_update();
     }
-    updater_.force_update();
   }
 
   bool on_set_drive(tribo_rig::SetDrive::Request& req, tribo_rig::SetDrive::Response& res) {
@@ -117,6 +157,9 @@ class ShakerNode {
   double now_ = 0;
   std::uint64_t next_sample_ = 0;
   diagnostic_updater::Updater updater_;
+  ros::WallTime last_forced_update_;
+  bool diagnostics_pending_ = false;
+  CommandLog log_;
   ros::Publisher drive_pub_, state_pub_;
   ros::Subscriber clock_sub_;
   ros::ServiceServer set_srv_, start_srv_, stop_srv_;

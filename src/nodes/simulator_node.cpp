@@ -2,6 +2,7 @@
 // shaker/drive says, and publishes /clock, particles/states, particles/cloud, bed/charge,
 // collisions/stats, rig/markers and the rig → plate transform. A thin shell over the core and the
 // same RigOutputs the headless runner writes to bags.
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -19,6 +20,7 @@
 
 #include <tribo_rig/SaveCheckpoint.h>
 #include <tribo_rig/ShakerDrive.h>
+#include <tribo_rig/ShakerState.h>
 
 #include "core/bed.h"
 #include "core/checkpoint_file.h"
@@ -137,7 +139,22 @@ class Simulator {
 
     clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     markers_ = nh.advertise<visualization_msgs::MarkerArray>("rig/markers", 1, true);
-    drive_sub_ = nh.subscribe("shaker/drive", 10, &Simulator::on_drive, this);
+    drive_sub_ = nh.subscribe("shaker/drive", 10000, &Simulator::on_drive, this);  // every drive, even at 1 kHz
+    if (wait_for_shaker_) {
+      // Lockstep with the shaker: it gives a command taken at its sim time s the t0 s + command_lead, so
+      // staying less than the lead ahead of the shaker's last sample, no drive arrives for a time already
+      // stepped past (else it is applied from now, and the plate would not be where shaker/state says).
+      nh.param<double>("shaker/command_lead", shaker_lead_, 0.02);
+      const double sample_period = config_.shaker_state_rate > 0 ? 1 / config_.shaker_state_rate : INFINITY;
+      if (sample_period + 1e-3 < shaker_lead_) {
+        shaker_sub_ = nh.subscribe("shaker/state", 100, &Simulator::on_shaker_state, this);
+        lockstep_ = true;
+      } else {
+        ROS_WARN("%s: not in lockstep with the shaker: its samples (output.shaker_state_rate %g Hz) are too far "
+                 "apart for its command lead (%g s); a command may then take effect late",
+                 kNode, config_.shaker_state_rate, shaker_lead_);
+      }
+    }
     reset_srv_ = pnh.advertiseService("reset", &Simulator::on_reset, this);
     checkpoint_srv_ = pnh.advertiseService("save_checkpoint", &Simulator::on_save_checkpoint, this);
   }
@@ -203,6 +220,7 @@ class Simulator {
       if (step_ % clock_every == 0) {
         publish_clock(system_->time());
         ros::spinOnce();  // drives, services
+        if (lockstep_) hold_for_shaker(clock_every * dt);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
         if (real_time_cap_ > 0) {  // hold sim time to at most pace × wall time
           const double ahead = (system_->time() - sim_start) / real_time_cap_ - wall;
@@ -220,6 +238,8 @@ class Simulator {
     publish_clock(system_->time());
     ROS_INFO("%s: done at t = %.3f s, Q = %.4f nC/g", kNode, system_->time(),
              1e6 * system_->bead_charge() / outputs_->bed_mass());
+    if (shaker_holds_ > 0)
+      ROS_INFO("%s: waited %.2f s of wall time for the shaker, in %ld holds", kNode, shaker_wait_, shaker_holds_);
     // let the other nodes publish their last samples (and rosbag write them) before the launch ends
     for (int k = 0; k < 10 && ros::ok(); ++k) {
       ros::spinOnce();
@@ -303,6 +323,35 @@ class Simulator {
     tf_.sendTransform(tf);
   }
 
+  // Before stepping `ahead` s of sim time, wait (wall time) until the shaker's samples are within its lead
+  // of where that takes the bed. A shaker silent for 5 s of wall time ends the lockstep, with a warning.
+  void hold_for_shaker(double ahead) {
+    const double needed = system_->time() + ahead - shaker_lead_;
+    if (shaker_time_ >= needed) return;
+    const ros::WallTime start = ros::WallTime::now();
+    ros::WallTime last_news = start;
+    double seen = shaker_time_;
+    while (ros::ok() && shaker_time_ < needed) {
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.001));
+      const ros::WallTime now = ros::WallTime::now();
+      if (shaker_time_ > seen) {
+        seen = shaker_time_;
+        last_news = now;
+      } else if ((now - last_news).toSec() > 5.0) {
+        ROS_WARN("%s: no shaker/state for 5 s of wall time (last at t = %.6f s); going on without the shaker's "
+                 "lockstep: a command may now take effect late", kNode, shaker_time_);
+        lockstep_ = false;
+        break;
+      }
+    }
+    ++shaker_holds_;
+    shaker_wait_ += (ros::WallTime::now() - start).toSec();
+  }
+
+  void on_shaker_state(const tribo_rig::ShakerState& msg) {
+    shaker_time_ = std::max(shaker_time_, msg.header.stamp.toSec());  // (bag_time: at most 1 ns late)
+  }
+
   void on_drive(const tribo_rig::ShakerDrive& msg) {
     drive_seen_ = true;
     ShakerDrive d = from_msg(msg);
@@ -368,6 +417,12 @@ class Simulator {
   std::string checkpoint_in_, fault_checkpoint_, checkpoint_path_;
   double checkpoint_every_ = 10;  // s of sim time
   bool wait_for_shaker_ = false, drive_seen_ = false;
+  bool lockstep_ = false;                  // hold_for_shaker
+  double shaker_lead_ = 0.02;              // s of sim time, the shaker's ~command_lead
+  double shaker_time_ = -INFINITY;         // s of sim time, the last shaker/state sample seen
+  double shaker_wait_ = 0;                 // s of wall time spent waiting for the shaker
+  long shaker_holds_ = 0;
+  ros::Subscriber shaker_sub_;
   std::vector<std::string> wait_topics_;
   double wait_timeout_ = 30;
   std::unique_ptr<DemSystem> system_;
