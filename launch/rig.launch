@@ -14,6 +14,7 @@
   <arg name="pour_at" default="0" doc="s of sim time: stop the shaker then and pour into the Faraday cup (the lab protocol's t_v); 0 = no pour"/>
   <arg name="pours" default="1" doc="electrometer/measure readings taken after a pour_at stop"/>
   <arg name="pour_settle" default="0.5" doc="s of sim time between the pour_at stop and the first pour (the bed comes to rest)"/>
+  <arg name="wait_for" default="" doc="more topics (space-separated) the simulator waits for a subscriber of before its first step: a test's own subscriptions, so that it misses nothing"/>
   <arg name="required" default="true" doc="end the launch when the simulator's run ends (tests: false)"/>
   <arg name="rig_file" default="$(find tribo_rig)/config/rig.yaml"/>
   <arg name="charging_file" default="$(find tribo_rig)/config/charging.yaml"/>
@@ -33,7 +34,7 @@
          named twice needs two subscribers -->
     <param name="wait_for_shaker" value="true"/>
     <param name="wait_for_subscribers"
-           value="$(eval 'bed/charge' + (' bed/charge particles/states collisions/stats /clock' if arg('record') else '') + (' particles/states' if arg('snapshots') else '') + (' bed/charge' if float(arg('pour_at')) > 0 else ''))"/>
+           value="$(eval 'bed/charge' + (' bed/charge particles/states collisions/stats /clock' if arg('record') else '') + (' particles/states' if arg('snapshots') else '') + (' bed/charge' if float(arg('pour_at')) > 0 else '') + ' ' + arg('wait_for'))"/>
   </node>
   <node name="shaker" pkg="tribo_rig" type="shaker" output="screen"/>
   <!-- the electrometer divides by the bed mass that comes with bed/charge (~bed_mass: a weighed bed) -->

@@ -207,41 +207,48 @@ def read_bags(paths):
             if not wanted:
                 bag.close()
                 continue
-            for topic, raw, _t in bag.read_messages(topics=list(wanted), raw=True):
-                key = wanted[topic]
-                data.topics.add(key)
-                _datatype, payload, _md5, _pos, message_class = raw
-                if key == "particles/states":
-                    t, radius, position, q = StatesReader.decode(payload, message_class)
-                    if len(q) == 0:
+            read = 0
+            try:
+                for topic, raw, _t in bag.read_messages(topics=list(wanted), raw=True):
+                    read += 1
+                    key = wanted[topic]
+                    data.topics.add(key)
+                    _datatype, payload, _md5, _pos, message_class = raw
+                    if key == "particles/states":
+                        t, radius, position, q = StatesReader.decode(payload, message_class)
+                        if len(q) == 0:
+                            continue
+                        z = position[:, 2]
+                        heights.add((t, float(np.mean(z)), nearest_rank(z, 0.95), float(np.max(z))))
+                        if first is None or t < first[0]:
+                            first = (t, radius.copy(), position.copy(), q.copy())
+                        if last is None or t >= last[0]:
+                            last = (t, radius.copy(), position.copy(), q.copy())
                         continue
-                    z = position[:, 2]
-                    heights.add((t, float(np.mean(z)), nearest_rank(z, 0.95), float(np.max(z))))
-                    if first is None or t < first[0]:
-                        first = (t, radius.copy(), position.copy(), q.copy())
-                    if last is None or t >= last[0]:
-                        last = (t, radius.copy(), position.copy(), q.copy())
-                    continue
-                msg = message_class()
-                msg.deserialize(payload)
-                t = _stamp(msg)
-                if key == "shaker/state":
-                    shaker.add((t, msg.displacement, msg.velocity, msg.acceleration, msg.frequency, msg.amplitude,
-                                msg.relative_acceleration))
-                elif key == "shaker/drive":
-                    drive.add((t, float(msg.enabled), msg.frequency, msg.amplitude, msg.phase, msg.ramp_duration))
-                elif key == "bed/charge":
-                    charge.add((t, msg.bead_charge, msg.plate_charge, msg.side_wall_charge, msg.lid_charge,
-                                msg.bead_count, msg.bed_mass))
-                elif key == "electrometer/reading":
-                    meter.add((t, msg.charge, msg.specific_charge, msg.bed_mass, msg.range, float(msg.overrange),
-                               float(msg.valid)))
-                elif key == "collisions/stats":
-                    row = [t, msg.window]
-                    for kind in CONTACT_TYPES:
-                        s = getattr(msg, kind)
-                        row += [s.count, s.rate, s.mean_impact_speed, s.charge_transferred, s.charge_relaxed]
-                    stats.add(row)
+                    msg = message_class()
+                    msg.deserialize(payload)
+                    t = _stamp(msg)
+                    if key == "shaker/state":
+                        shaker.add((t, msg.displacement, msg.velocity, msg.acceleration, msg.frequency, msg.amplitude,
+                                    msg.relative_acceleration))
+                    elif key == "shaker/drive":
+                        drive.add((t, float(msg.enabled), msg.frequency, msg.amplitude, msg.phase, msg.ramp_duration))
+                    elif key == "bed/charge":
+                        charge.add((t, msg.bead_charge, msg.plate_charge, msg.side_wall_charge, msg.lid_charge,
+                                    msg.bead_count, msg.bed_mass))
+                    elif key == "electrometer/reading":
+                        meter.add((t, msg.charge, msg.specific_charge, msg.bed_mass, msg.range, float(msg.overrange),
+                                   float(msg.valid)))
+                    elif key == "collisions/stats":
+                        row = [t, msg.window]
+                        for kind in CONTACT_TYPES:
+                            s = getattr(msg, kind)
+                            row += [s.count, s.rate, s.mean_impact_speed, s.charge_transferred, s.charge_relaxed]
+                        stats.add(row)
+            except Exception as error:  # a damaged chunk or message (found by test/fuzz/fuzz_bags.py)
+                data.notes.append("%s is damaged around its message %d on the rig topics (%s: %s): the analysis "
+                                  "uses the messages before it; `rosbag check` tells more" %
+                                  (path, max(read, 1), type(error).__name__, error))
             bag.close()
     finally:
         shutil.rmtree(workdir, ignore_errors=True)

@@ -54,8 +54,8 @@ class SameResultsTest(unittest.TestCase):
         with lock:
             nodes = dict(node_charge)
         common = sorted(set(nodes) & set(headless))
-        # (the test subscribes while the run starts, so it may miss the first few)
-        self.assertGreater(len(common), 50, "too few common bed/charge stamps")
+        # same_results.test holds the run until this test's subscription is connected: every stamp is common
+        self.assertEqual(len(common), len(headless), f"{len(headless) - len(common)} bed/charge stamps missing")
         self.assertGreaterEqual(common[-1], 0.99)
         self.assertGreater(headless[common[-1]], 0.0)
         for t in common:
