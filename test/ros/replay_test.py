@@ -70,10 +70,14 @@ class ReplayTest(unittest.TestCase):
                 self.assertEqual(serialized(a), serialized(b), f"{topic}: the message at {a.header.stamp} differs")
         states = received["particles/states"]
         self.assertEqual(len(states[-1].position), 95)
-        # rosbag play publishes /clock every 1/hz s of bag time (1 ms), not at the last message itself: it
-        # must reach the bag's end to within two of its periods (it once stopped at 0.39897 s of 0.4)
-        self.assertTrue(clocks and max(clocks) >= 0.4 - 2e-3, f"/clock reached {max(clocks) if clocks else None} s")
-
+        # rosbag play publishes /clock every 1/hz s (1 ms) only while it waits for the next message, so it
+        # stops short of the bag's end by up to a period, and by more when loaded: it once stopped at
+        # 0.39897 s of 0.4, and at 0.39675 s under scripts/soak's two busy loops. The promise: /clock runs
+        # forward, within the bag's time, to its end less 20 ms (5% of the bag)
+        self.assertTrue(clocks, "no /clock")
+        self.assertEqual(clocks, sorted(clocks), "/clock ran backwards")
+        self.assertLessEqual(max(clocks), 0.4 + 1e-9)
+        self.assertGreaterEqual(max(clocks), 0.4 - 0.02, f"/clock reached {max(clocks)} s")
 
 if __name__ == "__main__":
     rostest.rosrun("tribo_rig", "replay", ReplayTest)
