@@ -44,8 +44,15 @@ void write_file_atomically(const std::string& path, const std::string& data, boo
     throw failure(path, "cannot flush " + temporary);
   }
   ::close(fd);
-  if (keep_previous && ::access(path.c_str(), F_OK) == 0 && std::rename(path.c_str(), (path + ".previous").c_str()) != 0)
-    throw failure(path, "cannot keep the previous one as " + path + ".previous");
+  // The previous one is kept as a second name of the same file (a hard link), so that `path` names a whole
+  // checkpoint at every instant: a rename of it to .previous left a moment with none (scripts/soak found a
+  // reader there). Where hard links are refused, the rename does.
+  if (keep_previous && ::access(path.c_str(), F_OK) == 0) {
+    const std::string previous = path + ".previous";
+    ::unlink(previous.c_str());
+    if (::link(path.c_str(), previous.c_str()) != 0 && std::rename(path.c_str(), previous.c_str()) != 0)
+      throw failure(path, "cannot keep the previous one as " + previous);
+  }
   if (std::rename(temporary.c_str(), path.c_str()) != 0) throw failure(path, "cannot rename " + temporary);
   // the rename itself reaches the disk with the directory's fsync
   const std::string::size_type slash = path.rfind('/');

@@ -36,7 +36,7 @@ class RvizTest(unittest.TestCase):
             time.sleep(0.1)
         self.assertGreaterEqual(rospy.get_time(), 2.0, "the run did not start")
         found = []
-        while time.monotonic() < deadline and rospy.get_time() < 5.5:
+        while time.monotonic() < deadline:  # (after the run rviz keeps showing its last cloud)
             time.sleep(1.0)
             shot = ImageGrab.grab()
             found, (w, h) = bead_pixels(shot)
