@@ -47,6 +47,7 @@ add_library(tribo_core
   src/core/config_text.cpp
   src/core/neighbour_list.cpp
   src/core/dem.cpp
+  src/core/block_stepper.cpp
   src/core/dem_state.cpp
   src/core/bed.cpp
   src/core/field.cpp

@@ -211,6 +211,9 @@ std::string validate(const RigConfig& c) {
     throw ConfigError(c.source + ": box.lid.height = " + fmt(c.lid_height) +
                       " m leaves no room for a bead; allowed: > bead.diameter = " + fmt(c.bead_diameter) + " m");
   const double limit = time_step_limit(c);
+  if ((c.block_steps & (c.block_steps - 1)) != 0)
+    throw ConfigError(c.source + ": integration.block_steps = " + std::to_string(c.block_steps) +
+                      " is not a power of two; allowed: 1, 2, 4, ... 4096");
   if (c.time_step > limit)
     throw ConfigError(c.source + ": integration.time_step = " + fmt(c.time_step) +
                       " s is too large for the stiffest contact (Hertz contact duration " +

@@ -72,6 +72,11 @@ struct RigConfig {
   double time_step = 1e-6;         // s
   double neighbour_skin = 5e-4;    // m, Verlet-list skin
   double max_impact_speed = 0.5;   // m/s, largest impact speed expected, for the time-step check
+  // fixed: every bead at every time step (the reference); block: a bead steps at the time step only while
+  // it touches something or could within its flight (docs/physics.md, "Block time steps")
+  enum class Stepper { fixed, block };
+  Stepper stepper = Stepper::fixed;
+  int block_steps = 64;            // time steps of a bead's longest flight, a power of two
 
   // docs/model.md §8
   double bed_mass = 1e-3;             // kg

@@ -223,6 +223,12 @@ void rig_keys(SchemaBuilder& k) {
   k.real("integration.neighbour_skin", "5.0e-4", over(0, 0.01), "m", "Verlet-list skin", TRIBO_AT(neighbour_skin));
   k.real("integration.max_impact_speed", "0.5", over(0, 100), "m/s",
          "largest impact speed expected, for the time-step check", TRIBO_AT(max_impact_speed));
+  k.word("integration.stepper", "fixed", {"fixed", "block"},
+         "fixed: every bead at every time step (the reference); block: a bead at the time step only while it "
+         "touches something or could, else in closed-form flight",
+         TRIBO_AT(stepper));
+  k.integer("integration.block_steps", "64", 1, 4096, "time steps",
+            "the block stepper's longest flight between two syncs of a bead, a power of two", TRIBO_AT(block_steps));
   k.real("bed.mass", "1.0e-3", over(0, 1), "kg",
          "bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit",
          TRIBO_AT(bed_mass));

@@ -30,9 +30,11 @@ DemSystem::DemSystem(const RigConfig& c)
   box_.side_contact_radius = c.side_wall_contact_radius;
   neighbours_.configure(c.bead_radius(), skin_, box_.radius);
   plate_ = shaker_.at(time_);
+  block_steps_ = c.stepper == RigConfig::Stepper::block ? c.block_steps : 0;
 }
 
 void DemSystem::add_bead(double x, double y, double z, double radius) {
+  end_flights();
   beads_.add(x, y, z, radius, bead_density_);
   max_radius_ = std::max(max_radius_, radius);
   forces_current_ = false;
@@ -40,6 +42,7 @@ void DemSystem::add_bead(double x, double y, double z, double radius) {
 }
 
 void DemSystem::reset_contacts() {
+  end_flights();
   wall_slots_ = WallSlots();
   wall_slots_.resize(beads_.size());
   neighbours_ = NeighbourList();
@@ -50,17 +53,20 @@ void DemSystem::reset_contacts() {
 }
 
 void DemSystem::apply_drive(const ShakerDrive& drive) {
+  end_flights();  // a flight's bounds took the plate's motion of the drive before
   shaker_.forget_before(time_);  // drives superseded before now: a rig commanded often keeps a short list
   shaker_.apply(drive);
   plate_ = shaker_.at(time_);
 }
 
 void DemSystem::set_shaker(const ShakerMotion& motion) {
+  end_flights();
   shaker_ = motion;
   plate_ = shaker_.at(time_);
 }
 
 void DemSystem::set_time(double t) {
+  end_flights();
   time_ = t;
   plate_ = shaker_.at(time_);
   forces_current_ = false;
@@ -120,6 +126,13 @@ DriftSurvey drift(std::size_t n, double h, double* __restrict x, double* __restr
 }  // namespace
 
 void DemSystem::step() {
+  if (block_steps_ > 0)
+    step_block();
+  else
+    step_fixed();
+}
+
+void DemSystem::step_fixed() {
   const std::size_t n = beads_.size();
   if (!lists_current_) reset_contacts();
   if (!forces_current_) {
@@ -141,10 +154,10 @@ void DemSystem::step() {
        b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
 }
 
-void DemSystem::compute_forces() {
+void DemSystem::compute_forces(bool update_field) {
   deepest_ = DeepestContact();
-  gravity_forces();                              // §1
-  if (charging_) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
+  gravity_forces();                                              // §1
+  if (charging_ && update_field) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
   pair_contacts();                               // §2, and §5–6 at each contact
   wall_contacts();
   if (charging_) coulomb_forces();               // §4
@@ -206,6 +219,16 @@ void DemSystem::pair_contacts() {
     count += (touching || area[k] != 0);
   }
 
+  pair_contact_laws(cand, count);
+}
+
+void DemSystem::pair_contact_laws(const int* cand, int count) {
+  const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
+  const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
+  const int* __restrict owner = neighbours_.owner.data();
+  const int* __restrict nbr = neighbours_.neighbour.data();
+  PairSlots& s = neighbours_.slots;
+  double* __restrict area = s.contact_area.data();
   // pass 2: each contact's law, exchange and count
   double* xi_x = s.xi_x.data(); double* xi_y = s.xi_y.data(); double* xi_z = s.xi_z.data();
   const PlateCharge plate = exchange_.plate(plate_.displacement);
@@ -229,8 +252,8 @@ void DemSystem::pair_contacts() {
   }
 }
 
-void DemSystem::wall_contacts() {
-  const int n = static_cast<int>(beads_.size());
+void DemSystem::wall_contacts(const int* which, int count) {
+  const int n = which ? count : static_cast<int>(beads_.size());
   const double* x = beads_.x.data(); const double* y = beads_.y.data(); const double* z = beads_.z.data();
   const double* rad = beads_.radius.data();
   const double zp = plate_.displacement, vp = plate_.velocity;
@@ -240,7 +263,8 @@ void DemSystem::wall_contacts() {
   const double* area_side = wall_slots_.contact_area[kSideWall].data();
   const double* area_lid = wall_slots_.contact_area[kLid].data();
   const double lid_on = box_.lid_enabled ? 1.0 : 0.0;
-  for (int i = 0; i < n; ++i) {
+  for (int c = 0; c < n; ++c) {
+    const int i = which ? which[c] : c;
     const double ri = rad[i];
     // cheap test first: most beads are in flight, touching no wall now or at the last step
     {
@@ -286,9 +310,13 @@ void DemSystem::wall_contacts() {
   }
 }
 
-void DemSystem::set_reference_field(bool on) { field_.set_reference(on); }
+void DemSystem::set_reference_field(bool on) {
+  end_flights();
+  field_.set_reference(on);
+}
 
 void DemSystem::reset_charges(double initial_charge) {
+  end_flights();
   for (double& q : beads_.charge) q = initial_charge;
   exchange_.reset();
   field_.reset();
@@ -321,12 +349,13 @@ void DemSystem::coulomb_forces() {
 }
 
 double DemSystem::bead_charge() const {
-  double sum = 0;
+  double sum = 0;  // (charges change only at contacts, of active beads: never stale)
   for (double c : beads_.charge) sum += c;
   return sum;
 }
 
 double DemSystem::kinetic_energy() const {
+  sync_view();
   double e = 0;
   for (std::size_t i = 0; i < beads_.size(); ++i) {
     const double v2 = beads_.vx[i] * beads_.vx[i] + beads_.vy[i] * beads_.vy[i] + beads_.vz[i] * beads_.vz[i];
@@ -337,12 +366,14 @@ double DemSystem::kinetic_energy() const {
 }
 
 double DemSystem::potential_energy() const {
+  sync_view();
   double e = 0;
   for (std::size_t i = 0; i < beads_.size(); ++i) e += beads_.mass[i] * gravity_ * beads_.z[i];
   return e;
 }
 
 double DemSystem::rms_speed() const {
+  sync_view();
   if (beads_.size() == 0) return 0;
   double s = 0;
   for (std::size_t i = 0; i < beads_.size(); ++i)

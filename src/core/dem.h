@@ -50,6 +50,27 @@ struct WallSlots {
   void resize(std::size_t n);
 };
 
+// The block stepper's plan for one flight interval (integration.stepper: block; block_stepper.cpp). From
+// `start` to `end` (steps), the active beads, those touching something or that could within the interval,
+// step at every time step through the same kernel as the fixed path; the others fly in closed form from
+// their state at `start` under their held acceleration, and are brought to the current step on demand.
+struct FlightPlan {
+  bool valid = false;
+  std::uint64_t start = 0, end = 0;      // steps
+  std::vector<unsigned char> active;     // per bead
+  std::vector<int> active_beads;         // ascending
+  std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
+  std::vector<double> x0, y0, z0;        // m, every bead at `start`
+  std::vector<double> vx0, vy0, vz0;     // m/s, flying beads at `start`
+  std::vector<double> ax, ay, az;        // m/s², flying beads' held acceleration (gravity and field)
+  std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
+  std::vector<unsigned char> touching;   // per bead, in a contact at `start`
+  std::vector<double> v_bound, a_bound;  // m/s, m/s²: the bounds its reach is made of
+  DriftSurvey flying_survey;             // the flying beads at `start`, for the step guards
+  bool view_stale = false;               // the flying beads' entries in Beads are not at the current step
+  std::uint64_t active_bead_steps = 0, bead_steps = 0, plans = 0, early_ends = 0;  // statistics
+};
+
 class DemSystem {
  public:
   explicit DemSystem(const RigConfig& config);
@@ -65,8 +86,18 @@ class DemSystem {
     for (std::uint64_t s = 0; s < steps; ++s) step();
   }
 
-  Beads& beads() { return beads_; }
-  const Beads& beads() const { return beads_; }
+  // The beads at the current step. The block stepper keeps beads in flight elsewhere and writes them
+  // here on demand: the const view brings them to now; the mutable one also ends the flights, since the
+  // caller may change them.
+  Beads& beads() {
+    end_flights();
+    return beads_;
+  }
+  const Beads& beads() const {
+    sync_view();
+    return beads_;
+  }
+  const std::vector<double>& radii() const { return beads_.radius; }  // m (never stale: no sync_view())
   const ShakerMotion& shaker() const { return shaker_; }
   // A drive (ShakerMotion::apply) between steps. It acts from the next step on: the forces of this
   // instant stay those of the drive before it, since computing them again at the same positions would
@@ -88,7 +119,11 @@ class DemSystem {
   // Charging (docs/model.md §5) and the field (§4)
   bool charging_enabled() const { return charging_; }
   const double* wall_charge() const { return exchange_.wall_charge(); }  // C, plate, side wall, lid accounts
-  void set_charging(bool on) { charging_ = on; forces_current_ = false; }
+  void set_charging(bool on) {
+    end_flights();
+    charging_ = on;
+    forces_current_ = false;
+  }
   // Switches the field between the reference path (direct sum every step and at every contact) and
   // the production path, between steps (the bench times the reference on a warmed-up bed).
   void set_reference_field(bool on);
@@ -116,6 +151,9 @@ class DemSystem {
   double rms_speed() const;                // m/s
 
   const DeepestContact& deepest_contact() const { return deepest_; }
+  // The block stepper's plan and statistics (share of bead-steps on the fine level, plans made).
+  bool block_stepping() const { return block_steps_ > 0; }
+  const FlightPlan& flight_plan() const { return plan_; }
   // the drift survey of the last step, when it is of the current state (no step since a restore or a
   // change by hand is known here: the guards then scan the beads themselves)
   const DriftSurvey* drift_survey() const { return survey_step_ == steps_ && steps_ > 0 ? &survey_ : nullptr; }
@@ -125,16 +163,26 @@ class DemSystem {
   const ContactConstants& bead_wall() const { return bead_wall_; }
 
  private:
-  void compute_forces();
+  void step_fixed();
+  // block_stepper.cpp: one time step of the active beads; the plan made at need and ended at its end
+  void step_block();
+  void begin_flights();
+  void end_flights();      // every bead to the current step, the plan ended
+  void sync_view() const;  // the flying beads' entries in Beads to the current step
+  void active_forces();    // the forces on the active beads, at a step inside a plan
+  void compute_forces(bool update_field = true);
   void gravity_forces();  // §1: F = m g, torques zero
   void pair_contacts();   // §2 and §5–6 at every bead–bead contact
-  void wall_contacts();   // the same at the plate, the side wall and the lid
+  // pass 2 of pair_contacts, over `count` list slots found touching (or touching at the last step)
+  void pair_contact_laws(const int* slots, int count);
+  // the same at the plate, the side wall and the lid, for every bead or the `count` beads of `which`
+  void wall_contacts(const int* which = nullptr, int count = -1);
   void coulomb_forces();  // §4: F = q E at the centres
   // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
   void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);
   void add_wall_force(int i, const Contact& contact, const ContactForce& force);
 
-  Beads beads_;
+  mutable Beads beads_;  // mutable: sync_view() writes the flying beads' current state into it
   Box box_;
   ShakerMotion shaker_;
   NeighbourList neighbours_;
@@ -155,6 +203,8 @@ class DemSystem {
   std::uint64_t steps_ = 0;
   PlateState plate_;
   bool forces_current_ = false;
+  int block_steps_ = 0;  // the block stepper's longest flight, steps; 0: the fixed stepper
+  mutable FlightPlan plan_;
 };
 
 }  // namespace tribo

@@ -61,6 +61,7 @@ std::vector<double> take(std::istream& in, const char* name, std::size_t expecte
 }  // namespace
 
 void DemSystem::save(std::ostream& out) const {
+  sync_view();  // (a save at the end of a flight interval, as every 10 s of sim time is, resumes bit for bit)
   out << kMagic << '\n';
   const double header[3] = {time_, static_cast<double>(steps_), static_cast<double>(beads_.size())};
   put(out, "time_steps_beads", header, 3);
@@ -107,6 +108,7 @@ void DemSystem::save(std::ostream& out) const {
 }
 
 void DemSystem::restore(std::istream& in) {
+  end_flights();
   std::string line;
   std::getline(in, line);
   if (line != kMagic && line != kMagicVersion2 && line != kMagicVersion1)

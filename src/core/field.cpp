@@ -270,6 +270,7 @@ void FieldSolver::add_moved_charges(const Beads& b) {
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += std::fabs(q[i]);
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
+  moved_threshold_ = threshold;
   for (std::size_t j = 0; j < n; ++j) {
     const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
     const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
@@ -339,6 +340,35 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), ex.data());
   extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), ey.data());
   extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), ez.data());
+}
+
+void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count) {
+  const std::size_t n = b.size();
+  if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
+  if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
+  const double* q = b.charge.data();
+  double* held_far = far_.held_q.data();
+  double* held_near = split_ ? near_.held_q.data() : held_far;
+  for (int c = 0; c < count; ++c) {
+    const int j = which[c];
+    const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
+    const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
+    if (biggest > 0 && biggest >= moved_threshold_) {
+      add_moved_charge(b, static_cast<std::size_t>(j), dq_far, dq_near);
+      held_far[j] = held_near[j] = q[j];
+    }
+  }
+}
+
+void FieldSolver::extrapolate_some(const int* which, int count, std::uint64_t step) {
+  if (settings_.reference || total_base_x_.size() != ex.size()) return;
+  const double steps = double(step - total_since_);
+  for (int c = 0; c < count; ++c) {
+    const int i = which[c];
+    ex[i] = total_base_x_[i] + steps * total_slope_x_[i];
+    ey[i] = total_base_y_[i] + steps * total_slope_y_[i];
+    ez[i] = total_base_z_[i] + steps * total_slope_z_[i];
+  }
 }
 
 double FieldSolver::applied_normal(const Beads& b, int i, const Contact& contact, const PlateCharge& plate) const {

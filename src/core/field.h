@@ -59,6 +59,14 @@ class FieldSolver {
   }
   // The field at step `step` for the current positions and charges.
   void update(const Beads& beads, std::uint64_t step);
+  // E at step `step` for the `count` beads of `which` alone, by the linear extrapolation in time that
+  // update() makes for all of them (the block stepper's active beads between two updates). The
+  // reference path keeps its last direct sum.
+  void extrapolate_some(const int* which, int count, std::uint64_t step);
+  // The charge moved on the `count` beads of `which` since the field last held it, added as update()
+  // adds it (against the threshold of the last update): the contact partners of an active bead see it at
+  // once, as on the fixed path.
+  void add_moved_charges_of(const Beads& beads, const int* which, int count);
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
     far_.held_q.clear();
@@ -110,6 +118,7 @@ class FieldSolver {
   std::vector<double> total_base_x_, total_base_y_, total_base_z_, total_slope_x_, total_slope_y_, total_slope_z_;
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
+  double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
   std::vector<float> single_x_, single_y_, single_z_, single_q_;  // the beads, for the sums
   std::vector<double> all_x_, all_y_, all_z_;                     // V/m, the whole field at a refresh
   HelperHandle helper_;  // copies get a helper thread of their own

@@ -30,7 +30,7 @@ void NeighbourList::configure(double max_radius, double skin, double box_radius)
   box_radius_ = box_radius;
 }
 
-bool NeighbourList::update(const Beads& b) {
+bool NeighbourList::update(const Beads& b, double margin) {
   const std::size_t n = b.size();
   if (x0_.size() != n) {
     rebuild(b);
@@ -44,7 +44,8 @@ bool NeighbourList::update(const Beads& b) {
     const double dx = x[i] - x0_[i], dy = y[i] - y0_[i], dz = z[i] - z0_[i];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
   }
-  if (max_d2 <= 0.25 * skin_ * skin_) return false;
+  const double allowed = 0.5 * skin_ - margin;
+  if (allowed > 0 && max_d2 <= allowed * allowed) return false;
   rebuild(b);
   return true;
 }

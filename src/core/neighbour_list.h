@@ -29,8 +29,11 @@ class NeighbourList {
   // are listed. box_radius bounds x and y (beads may overlap the wall slightly).
   void configure(double max_radius, double skin, double box_radius);
 
-  // Rebuilds if any bead moved more than skin/2 since the last build; returns whether it did.
-  bool update(const Beads& beads);
+  // Rebuilds if any bead moved more than skin/2 − margin since the last build; returns whether it did.
+  // margin (m): how far a bead may still move before the list is looked at again (the block stepper's
+  // flights; 0 for a list looked at every step).
+  bool update(const Beads& beads, double margin = 0);
+  double skin() const { return skin_; }
   void rebuild(const Beads& beads);
 
   std::size_t pair_count() const { return neighbour.size(); }

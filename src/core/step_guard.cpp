@@ -56,7 +56,35 @@ std::string StepFault::message() const {
   return m.str();
 }
 
+namespace {
+
+std::optional<StepFault> deep_overlap(const DemSystem& s, const StepLimits& limits) {
+  const DeepestContact& deepest = s.deepest_contact();
+  if (deepest.overlap_fraction > limits.max_overlap_fraction) {
+    const std::string with =
+        deepest.other_bead >= 0 ? "bead " + std::to_string(deepest.other_bead) : std::string(kWallNames[deepest.wall]);
+    return fault_at(s, deepest.bead, "overlap too deep",
+                    "overlap with " + with + " is " + number(100 * deepest.overlap_fraction) + "% of the diameter (at most " +
+                        number(100 * limits.max_overlap_fraction) + "%)");
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<StepFault> check_state(const DemSystem& s, const StepLimits& limits) {
+  const Box& box0 = s.box();
+  const std::vector<double>& radius = s.radii();  // (not the beads: the block stepper's view stays as it is)
+  const double margin0 = limits.escape_margin > 0 ? limits.escape_margin : 2 * (radius.empty() ? 0.0 : radius[0]);
+  const double plate0 = s.plate().displacement;
+  if (const DriftSurvey* survey = s.drift_survey()) {
+    // the drift's survey found nothing: done without reading a bead
+    const double reach = box0.radius + margin0, floor = plate0 - margin0;
+    const double top = box0.lid_enabled ? plate0 + box0.lid_height + margin0 : limits.ceiling;
+    const double outside =
+        std::max(survey->r2_max - reach * reach, std::max(floor - survey->z_min, survey->z_max - top));
+    if (std::isfinite(survey->finite_sum) && outside <= 0) return deep_overlap(s, limits);
+  }
   const Beads& b = s.beads();
   const std::size_t n = b.size();
   const double* __restrict x = b.x.data();
@@ -119,15 +147,7 @@ std::optional<StepFault> check_state(const DemSystem& s, const StepLimits& limit
                             number(top - (box.lid_enabled ? margin : 0)) + " m");
     }
   }
-  const DeepestContact& deepest = s.deepest_contact();
-  if (deepest.overlap_fraction > limits.max_overlap_fraction) {
-    const std::string with =
-        deepest.other_bead >= 0 ? "bead " + std::to_string(deepest.other_bead) : std::string(kWallNames[deepest.wall]);
-    return fault_at(s, deepest.bead, "overlap too deep",
-                    "overlap with " + with + " is " + number(100 * deepest.overlap_fraction) + "% of the diameter (at most " +
-                        number(100 * limits.max_overlap_fraction) + "%)");
-  }
-  return std::nullopt;
+  return deep_overlap(s, limits);
 }
 
 std::optional<StepFault> GuardedStepper::step() {

@@ -112,6 +112,8 @@ int main(int argc, char** argv) {
   std::vector<double> scratch;
   const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
                       near_before = system.field().near_refreshes();
+  const std::uint64_t fine_before = system.flight_plan().active_bead_steps,
+                      bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans;
   const auto start = std::chrono::steady_clock::now();
   if (guards) {
     tribo::GuardedStepper stepper(system, tribo::StepLimits());
@@ -135,6 +137,11 @@ int main(int argc, char** argv) {
   const double refreshes_per_step = double(system.field().refreshes() - refreshes_before) / double(steps);
   const double moved_per_step = double(system.field().moved_sources() - moved_before) / double(steps);
   const double near_per_step = double(system.field().near_refreshes() - near_before) / double(steps);
+  // the block stepper: the share of bead-steps on the fine level (1 for the fixed stepper), plans per step
+  const std::uint64_t bead_steps = system.flight_plan().bead_steps - bead_steps_before;
+  const double fine_share =
+      bead_steps ? double(system.flight_plan().active_bead_steps - fine_before) / double(bead_steps) : 1.0;
+  const double plans_per_step = double(system.flight_plan().plans - plans_before) / double(steps);
   // the production field against the direct sum at the same instant (docs/model.md §4), worst snapshot. The
   // step computes the field before its charge exchange, so the direct sum takes the charges from before
   // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
@@ -169,12 +176,14 @@ int main(int argc, char** argv) {
               "\"real_time_factor\": %.4f, \"peak_rss_mb\": %.2f, \"steps\": %llu, \"settled\": %s, "
               "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e, "
               "\"field_global_error\": %.3e, \"field_refreshes_per_step\": %.4f, "
-              "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f}\n",
+              "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f, "
+              "\"stepper\": \"%s\", \"fine_share\": %.4f, \"plans_per_step\": %.4f}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
               static_cast<unsigned long long>(system.neighbours().builds()),
               system.charging_enabled() ? "true" : "false", field_error, field_error_global, refreshes_per_step,
-              moved_per_step, system.field().split() ? "true" : "false", near_per_step);
+              moved_per_step, system.field().split() ? "true" : "false", near_per_step,
+              system.block_stepping() ? "block" : "fixed", fine_share, plans_per_step);
   return 0;
 }

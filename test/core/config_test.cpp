@@ -85,6 +85,13 @@ TEST(ConfigTest, OutOfRangeValueIsRefusedWithTheRange) {
   EXPECT_NE(refusal("integration:\n  time_step: .nan\n").find("integration.time_step"), std::string::npos);
 }
 
+TEST(ConfigTest, BlockStepperTakesAPowerOfTwoAndNamesTheStepper) {
+  const std::string m = refusal("integration:\n  stepper: block\n  block_steps: 48\n");
+  EXPECT_NE(m.find("integration.block_steps = 48 is not a power of two"), std::string::npos) << m;
+  EXPECT_EQ(refusal("integration:\n  stepper: block\n  block_steps: 128\n"), "");
+  EXPECT_NE(refusal("integration:\n  stepper: adaptive\n").find("integration.stepper"), std::string::npos);
+}
+
 TEST(ConfigTest, TooLargeTimeStepIsRefusedWithTheLimit) {
   const std::string m = refusal("integration:\n  time_step: 5.0e-6\n");
   RigConfig c;

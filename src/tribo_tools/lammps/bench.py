@@ -79,8 +79,11 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.cases is None:
         # the 10^4-bead bed alone settles for minutes: --quick leaves it out unless asked for
-        args.cases = ",".join(["mechanics_95", "mechanics_764"] + ([] if args.quick else ["mechanics_10000"]) +
-                              ["full_95", "full_764"] + ([] if args.quick else ["full_10000"]) + ["snapshot_764"])
+        big = [] if args.quick else ["mechanics_10000"]
+        args.cases = ",".join(["mechanics_95", "mechanics_764"] + big +
+                              ["full_95", "full_764"] + ([] if args.quick else ["full_10000"]) +
+                              ["block_mechanics_95", "block_mechanics_764", "block_full_95", "block_full_764"] +
+                              ([] if args.quick else ["block_full_10000"]) + ["snapshot_764"])
     try:
         results = bench(args)
         out = args.out or os.path.join(package_root(), "bench", "bench.json")
@@ -105,14 +108,19 @@ def bench(args):
     results = []
     with tempfile.TemporaryDirectory() as work:
         for name in args.cases.split(","):
-            kind, beads = name.rsplit("_", 1)
+            # fixed_… and block_… choose the stepper (integration.stepper); a plain name runs the default
+            stepper = None
+            for prefix in ("fixed", "block"):
+                if name.startswith(prefix + "_"):
+                    stepper = prefix
+            kind, beads = name[len(stepper) + 1 if stepper else 0:].rsplit("_", 1)
             beads = int(beads)
             if kind == "snapshot":
                 results.append(bench_snapshot(rig, beads, work, 3 if args.quick else 5))
                 log(json.dumps(results[-1]))
                 continue
             if kind not in ("mechanics", "full"):
-                raise UserError(f"unknown case {name}; cases are mechanics_N, full_N or snapshot_N")
+                raise UserError(f"unknown case {name}; cases are [fixed_|block_]mechanics_N, [fixed_|block_]full_N or snapshot_N")
             big = beads > WIDE_BEADS
             reps = 1 if (big and args.quick) else (3 if (args.quick or big) else 5)
             if big:
@@ -125,10 +133,12 @@ def bench(args):
             settled_bed(rig, beads, os.path.join(work, peer.bed_data_name(beads)),
                         box + ["--settled", os.path.join(work, f"settled_{beads}.ckpt")])
             ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
+            if stepper:
+                ours_args += ["--set", f"integration.stepper={stepper}"]
             # every run of every case with these beads starts from one settled bed, settled once (10^4
             # beads take minutes), which LAMMPS gets too
             ours_args += ["--settled", os.path.join(work, f"settled_{beads}.ckpt")]
-            ours, theirs, rtf, rss, errors = [], [], [], [], []
+            ours, theirs, rtf, rss, errors, fine = [], [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
                 o = run_ours(rig, beads, warm_steps * dt, timed_steps * dt,
@@ -138,13 +148,16 @@ def bench(args):
                 ours.append(o["ns_per_particle_step"])
                 rtf.append(o["real_time_factor"])
                 rss.append(o["peak_rss_mb"])
+                fine.append(o["fine_share"])
                 if kind == "full":
                     errors.append(o["field_rms_error"])
                 theirs.append(run_lammps(reference, world, beads, warm_steps, timed_steps, work))
                 log(f"  ours {ours[-1]:.2f} ns, LAMMPS {theirs[-1]:.2f} ns per particle-step")
             ratios = [a / b for a, b in zip(ours, theirs)]
             case = {
-                "name": name, "beads": beads,
+                "name": name, "beads": beads, "stepper": o["stepper"],
+                # the share of bead-steps on the fine level (1 µs); the rest are closed-form flights
+                "fine_share": round(statistics.median(fine), 4),
                 "ns_per_particle_step": round(statistics.median(ours), 3),
                 "lammps_ns_per_particle_step": round(statistics.median(theirs), 3),
                 "ratio_vs_lammps": round(statistics.median(ratios), 4),

@@ -1,0 +1,305 @@
+// The block stepper (integration.stepper: block; docs/physics.md, "Block time steps"). The vibrated bed
+// is a granular gas: a bead spends most of its time in free flight, where velocity Verlet under a constant
+// acceleration is the parabola x0 + v0 τ + a τ²/2. So the time steps are grouped into flight intervals of
+// at most integration.block_steps steps, aligned on multiples of it. At an interval's start every bead is
+// at the current step; each bead that touches something, or could before the interval ends, is active:
+// it steps at every time step through the fixed path's kernels (velocity Verlet, Hertz–Mindlin with its
+// spring history, the charge exchange). Every other bead flies: its position and velocity are the
+// closed form from the interval's start, computed from the integer step count, never accumulated, under
+// gravity and the field held from the interval's start. At the interval's end every bead is brought to
+// that step and the forces of all of them are computed as the fixed path would.
+//
+// "Could touch" is decided from bounds over the interval of τ seconds: a bead moves at most
+// reach = margin × (|v| τ + |a| τ²/2) + 2 µm from where it starts; the plate, side wall and lid move with the
+// plate, at most |ż_p| τ + (A ω² + 2 |dA/dt| ω) τ²/2; a pair of beads could touch if its gap is below the sum of
+// their reaches, a bead and a wall if the gap is below its reach plus the wall's motion. An active bead's
+// velocity may jump at a collision: once an active bead has moved beyond its reach less a step's worth,
+// the interval ends at that step and a new plan is made, so no flying bead is ever reached unseen.
+#include <algorithm>
+#include <cmath>
+
+#include "core/dem.h"
+
+namespace tribo {
+
+namespace {
+
+constexpr double kReachFactor = 1.25;   // safety factor on the kinematic bound of a bead's motion
+constexpr double kReachSlack = 2e-6;    // m, added to every reach: room for the step that crosses it
+constexpr double kStepSlack = 1e-6;     // m, a step's worth of motion below the reach: the plan ends there
+
+double norm(double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); }
+
+// the most the plate (and the box with it) moves in τ from its state `p` under `motion`
+double plate_travel(const ShakerMotion& motion, const PlateState& p, double now, double tau) {
+  const ShakerDrive& d = motion.drive_at(now);
+  const double omega = 2 * M_PI * std::max(p.frequency, d.frequency);
+  const double amplitude = std::max(p.amplitude, d.amplitude);
+  const double ramp_rate = d.ramp_duration > 0 ? std::fabs(d.amplitude - p.amplitude) / d.ramp_duration : 0.0;
+  const double acceleration = amplitude * omega * omega + 2 * ramp_rate * omega;
+  return std::fabs(p.velocity) * tau + 0.5 * acceleration * tau * tau;
+}
+
+void merge(DriftSurvey& into, const DriftSurvey& s) {
+  into.finite_sum += s.finite_sum;
+  into.z_min = std::min(into.z_min, s.z_min);
+  into.z_max = std::max(into.z_max, s.z_max);
+  into.r2_max = std::max(into.r2_max, s.r2_max);
+}
+
+}  // namespace
+
+void DemSystem::sync_view() const {
+  if (!plan_.valid || !plan_.view_stale) return;
+  const double tau = double(steps_ - plan_.start) * dt_;
+  const double half_tau2 = 0.5 * tau * tau;
+  Beads& b = beads_;
+  const std::size_t n = b.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (plan_.active[i]) continue;
+    b.x[i] = plan_.x0[i] + plan_.vx0[i] * tau + plan_.ax[i] * half_tau2;
+    b.y[i] = plan_.y0[i] + plan_.vy0[i] * tau + plan_.ay[i] * half_tau2;
+    b.z[i] = plan_.z0[i] + plan_.vz0[i] * tau + plan_.az[i] * half_tau2;
+    b.vx[i] = plan_.vx0[i] + plan_.ax[i] * tau;
+    b.vy[i] = plan_.vy0[i] + plan_.ay[i] * tau;
+    b.vz[i] = plan_.vz0[i] + plan_.az[i] * tau;
+  }
+  plan_.view_stale = false;
+}
+
+void DemSystem::end_flights() {
+  sync_view();
+  plan_.valid = false;
+}
+
+void DemSystem::begin_flights() {
+  Beads& b = beads_;
+  const int n = static_cast<int>(b.size());
+  FlightPlan& p = plan_;
+  p.active.assign(n, 0);
+  p.x0.assign(b.x.begin(), b.x.end());
+  p.y0.assign(b.y.begin(), b.y.end());
+  p.z0.assign(b.z.begin(), b.z.end());
+  p.vx0.assign(b.vx.begin(), b.vx.end());
+  p.vy0.assign(b.vy.begin(), b.vy.end());
+  p.vz0.assign(b.vz.begin(), b.vz.end());
+  p.ax.resize(n);
+  p.ay.resize(n);
+  p.az.resize(n);
+  p.reach.resize(n);
+  for (int i = 0; i < n; ++i) {
+    p.ax[i] = b.fx[i] * b.inv_mass[i];
+    p.ay[i] = b.fy[i] * b.inv_mass[i];
+    p.az[i] = b.fz[i] * b.inv_mass[i];
+  }
+  // Each bead's reach over τ. A bead in flight: its parabola, |v| τ + |a| τ²/2, a bound that holds. A bead
+  // touching something: its acceleration is the contact's and lasts only the contact, so its reach takes
+  // the speed a collision could leave it with instead (|v| reversed, plus twice the plate's speed) under
+  // gravity and the field; should it move further, the plan ends there (step_block).
+  const double plate_speed = 2 * M_PI * std::max(plate_.frequency, shaker_.drive_at(time_).frequency) *
+                             std::max(plate_.amplitude, shaker_.drive_at(time_).amplitude);
+  std::vector<unsigned char>& touching = p.touching;  // (the plan's arrays: a step allocates nothing once they grew)
+  touching.assign(n, 0);
+  for (int w = 0; w < kWallCount; ++w)
+    for (int i = 0; i < n; ++i) touching[i] = touching[i] || wall_slots_.contact_area[w][i] != 0;
+  {
+    const int pairs = static_cast<int>(neighbours_.pair_count());
+    const double* area = neighbours_.slots.contact_area.data();
+    for (int k = 0; k < pairs; ++k)
+      if (area[k] != 0) touching[neighbours_.owner[k]] = touching[neighbours_.neighbour[k]] = 1;
+  }
+  std::vector<double>& v_bound = p.v_bound;
+  std::vector<double>& a_bound = p.a_bound;
+  v_bound.resize(n);
+  a_bound.resize(n);
+  double v_max = 0, a_max = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = norm(b.vx[i], b.vy[i], b.vz[i]);
+    if (touching[i]) {
+      v_bound[i] = 2 * v + 2 * plate_speed;
+      const double q_over_m = std::fabs(b.charge[i]) * b.inv_mass[i];
+      a_bound[i] = gravity_ + (charging_ ? q_over_m * norm(field_.ex[i], field_.ey[i], field_.ez[i]) : 0.0);
+    } else {
+      v_bound[i] = v;
+      a_bound[i] = norm(p.ax[i], p.ay[i], p.az[i]);
+    }
+    v_max = std::max(v_max, v_bound[i]);
+    a_max = std::max(a_max, a_bound[i]);
+  }
+  // the interval: the longest power of two up to block_steps over which the fastest bead stays within a
+  // quarter of the skin (the neighbour list is looked at only between intervals), aligned on its multiples
+  std::uint64_t length = static_cast<std::uint64_t>(block_steps_);
+  auto bound = [&](double tau, double v, double a) { return kReachFactor * (v * tau + 0.5 * a * tau * tau) + kReachSlack; };
+  while (length > 1 && bound(double(length) * dt_, v_max, a_max) > 0.25 * skin_) length /= 2;
+  p.start = steps_;
+  p.end = (steps_ / length + 1) * length;
+  const double tau = double(p.end - p.start) * dt_;
+  double reach_max = 0;
+  for (int i = 0; i < n; ++i) {
+    p.reach[i] = bound(tau, v_bound[i], a_bound[i]);
+    reach_max = std::max(reach_max, p.reach[i]);
+  }
+  neighbours_.update(b, reach_max);  // the list must hold every pair that could touch before the next look
+
+  // walls: a bead within its reach plus the box's travel of a wall, or still in contact with one
+  const double travel = plate_travel(shaker_, plate_, time_, tau);
+  const double zp = plate_.displacement, lid_z = zp + box_.lid_height;
+  for (int i = 0; i < n; ++i) {
+    const double ri = b.radius[i], reach = p.reach[i] + travel;
+    const double side_gap = box_.radius - ri - std::sqrt(b.x[i] * b.x[i] + b.y[i] * b.y[i]);
+    bool near = b.z[i] - ri - zp < reach || side_gap < p.reach[i] || (box_.lid_enabled && lid_z - b.z[i] - ri < reach);
+    p.active[i] = near || touching[i] != 0;
+  }
+  // pairs: within the sum of their reaches, or still in contact (a spring to forget at its end)
+  const int pairs = static_cast<int>(neighbours_.pair_count());
+  const int* owner = neighbours_.owner.data();
+  const int* nbr = neighbours_.neighbour.data();
+  const double* area = neighbours_.slots.contact_area.data();
+  p.pair_slots.clear();
+  for (int k = 0; k < pairs; ++k) {
+    const int i = owner[k], j = nbr[k];
+    const double gap = norm(b.x[j] - b.x[i], b.y[j] - b.y[i], b.z[j] - b.z[i]) - b.radius[i] - b.radius[j];
+    if (gap < p.reach[i] + p.reach[j] || area[k] != 0) {
+      p.active[i] = p.active[j] = 1;
+      p.pair_slots.push_back(k);
+    }
+  }
+  p.active_beads.clear();
+  DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
+  for (int i = 0; i < n; ++i) {
+    if (p.active[i]) {
+      p.active_beads.push_back(i);
+      continue;
+    }
+    flying.finite_sum += (b.x[i] + b.y[i] + b.z[i]) + (b.vx[i] + b.vy[i] + b.vz[i]) + (p.ax[i] + p.ay[i] + p.az[i]);
+    flying.z_min = std::min(flying.z_min, b.z[i]);
+    flying.z_max = std::max(flying.z_max, b.z[i]);
+    flying.r2_max = std::max(flying.r2_max, b.x[i] * b.x[i] + b.y[i] * b.y[i]);
+  }
+  p.flying_survey = flying;
+  p.valid = true;
+  p.view_stale = false;
+  ++p.plans;
+}
+
+void DemSystem::active_forces() {
+  deepest_ = DeepestContact();
+  Beads& b = beads_;
+  const int* act = plan_.active_beads.data();
+  const int na = static_cast<int>(plan_.active_beads.size());
+  // §4: E at the active beads moves on in time as on the fixed path (a contact partner's field in it is
+  // taken out at the contact, as it stands now); the flying beads hold theirs
+  if (charging_) {
+    field_.add_moved_charges_of(b, act, na);  // (the flying beads' entries are where their flight began)
+    field_.extrapolate_some(act, na, steps_);
+  }
+  for (int c = 0; c < na; ++c) {  // §1
+    const int i = act[c];
+    b.fx[i] = 0;
+    b.fy[i] = 0;
+    b.fz[i] = -b.mass[i] * gravity_;
+    b.tx[i] = b.ty[i] = b.tz[i] = 0;
+  }
+  // §2 and §5–6: the pairs that may touch, pass 1 as in pair_contacts, then the same laws
+  const double* x = b.x.data(); const double* y = b.y.data(); const double* z = b.z.data();
+  const double* rad = b.radius.data();
+  const int* owner = neighbours_.owner.data();
+  const int* nbr = neighbours_.neighbour.data();
+  const double* area = neighbours_.slots.contact_area.data();
+  const int slots = static_cast<int>(plan_.pair_slots.size());
+  if (candidates_.size() < plan_.pair_slots.size()) candidates_.resize(plan_.pair_slots.size() + 16);
+  int* cand = candidates_.data();
+  int count = 0;
+  for (int s = 0; s < slots; ++s) {
+    const int k = plan_.pair_slots[s], i = owner[k], j = nbr[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double contact = rad[i] + rad[j];
+    cand[count] = k;
+    count += (dx * dx + dy * dy + dz * dz < contact * contact) || area[k] != 0;
+  }
+  pair_contact_laws(cand, count);
+  wall_contacts(act, na);
+  if (!charging_) return;
+  // §4: F = q E, the charges of now
+  const double* q = b.charge.data();
+  for (int c = 0; c < na; ++c) {
+    const int i = act[c];
+    b.fx[i] += q[i] * field_.ex[i];
+    b.fy[i] += q[i] * field_.ey[i];
+    b.fz[i] += q[i] * field_.ez[i];
+    if (field_.applied_active()) {
+      double ax = 0, ay = 0, az = 0;
+      add_applied_field(b.x[i], b.y[i], b.z[i], ax, ay, az);
+      b.fx[i] += q[i] * ax;
+      b.fy[i] += q[i] * ay;
+      b.fz[i] += q[i] * az;
+    }
+  }
+}
+
+void DemSystem::step_block() {
+  if (!lists_current_) reset_contacts();
+  if (!forces_current_) {
+    end_flights();
+    plate_ = shaker_.at(time_);  // the drive may have changed since the last step
+    compute_forces();
+  }
+  if (!plan_.valid) begin_flights();
+  Beads& b = beads_;
+  const int* act = plan_.active_beads.data();
+  const int na = static_cast<int>(plan_.active_beads.size());
+  const double half = 0.5 * dt_;
+  auto kick = [&] {
+    for (int c = 0; c < na; ++c) {
+      const int i = act[c];
+      const double a = half * b.inv_mass[i], w = half * b.inv_inertia[i];
+      b.vx[i] += a * b.fx[i];
+      b.vy[i] += a * b.fy[i];
+      b.vz[i] += a * b.fz[i];
+      b.wx[i] += w * b.tx[i];
+      b.wy[i] += w * b.ty[i];
+      b.wz[i] += w * b.tz[i];
+    }
+  };
+  kick();
+  // drift, the survey of the active beads for the step guards, and whether one left its reach
+  DriftSurvey s{0, HUGE_VAL, -HUGE_VAL, 0};
+  bool left_reach = false;
+  for (int c = 0; c < na; ++c) {
+    const int i = act[c];
+    b.x[i] += dt_ * b.vx[i];
+    b.y[i] += dt_ * b.vy[i];
+    b.z[i] += dt_ * b.vz[i];
+    s.finite_sum += (b.x[i] + b.y[i] + b.z[i]) + (b.vx[i] + b.vy[i] + b.vz[i]);
+    s.z_min = std::min(s.z_min, b.z[i]);
+    s.z_max = std::max(s.z_max, b.z[i]);
+    s.r2_max = std::max(s.r2_max, b.x[i] * b.x[i] + b.y[i] * b.y[i]);
+    const double limit = plan_.reach[i] - kStepSlack;
+    const double dx = b.x[i] - plan_.x0[i], dy = b.y[i] - plan_.y0[i], dz = b.z[i] - plan_.z0[i];
+    left_reach |= dx * dx + dy * dy + dz * dz > limit * limit;
+  }
+  merge(s, plan_.flying_survey);
+  survey_ = s;
+  ++steps_;
+  survey_step_ = steps_;
+  time_ += dt_;
+  plate_ = shaker_.at(time_);  // §3: the box moves with the plate
+  plan_.active_bead_steps += static_cast<std::uint64_t>(na);
+  plan_.bead_steps += b.size();
+  plan_.view_stale = na < static_cast<int>(b.size());
+  if (steps_ >= plan_.end || left_reach) {
+    // the interval ends: every bead to now, then the forces of all as the fixed path computes them (the
+    // field refreshed on the block grid), the second half kick for the active beads alone (a flying
+    // bead's closed-form velocity is already the whole step's)
+    if (steps_ < plan_.end) ++plan_.early_ends;
+    end_flights();
+    neighbours_.update(b);
+    compute_forces(steps_ % static_cast<std::uint64_t>(block_steps_) == 0);
+    kick();
+    return;
+  }
+  active_forces();
+  kick();
+}
+
+}  // namespace tribo

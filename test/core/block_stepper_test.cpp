@@ -1,0 +1,220 @@
+// The block stepper (integration.stepper: block, core/block_stepper.cpp): a bead in flight follows the
+// closed form; a collision that starts from the same state ends as on the fixed path; the run is
+// deterministic, resumes bit for bit from a checkpoint at the end of an interval, and keeps its guards.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "core/step_guard.h"
+#include "rig_fixture.h"
+
+namespace tribo {
+namespace {
+
+RigConfig with_stepper(RigConfig c, RigConfig::Stepper stepper) {
+  c.stepper = stepper;
+  return c;
+}
+
+TEST(BlockStepperTest, ABeadInFlightLandsOnTheClosedForm) {
+  // one charged bead thrown up under gravity and a uniform field: x0 + v0 t + a t²/2 with a = g + qE/m,
+  // to 1e-12 m, on the block path (which flies it in closed form) and on the fixed one (velocity Verlet
+  // is exact for a constant acceleration, up to the rounding of its million sums)
+  RigConfig c = testing::quiet_rig();
+  c.charging.enabled = true;
+  c.charging.external_field = {2e5, 0, -1e5};  // V/m
+  const double q = 3e-11, x0 = -0.01, z0 = 0.02, vx0 = 0.2, vy0 = -0.05, vz0 = 0.4;  // C, m, m/s
+  for (auto stepper : {RigConfig::Stepper::block, RigConfig::Stepper::fixed}) {
+    DemSystem s(with_stepper(c, stepper));
+    s.add_bead(x0, 0, z0, c.bead_radius());
+    Beads& b = s.beads();
+    b.vx[0] = vx0; b.vy[0] = vy0; b.vz[0] = vz0;
+    b.charge[0] = q;
+    const double ax = q * 2e5 / b.mass[0], az = -c.gravity + q * -1e5 / b.mass[0];
+    for (int k = 0; k < 7; ++k) {
+      s.run(10000);
+      const double t = s.time();
+      const Beads& now = static_cast<const DemSystem&>(s).beads();
+      EXPECT_NEAR(now.x[0], x0 + vx0 * t + 0.5 * ax * t * t, 1e-12) << "t = " << t;
+      EXPECT_NEAR(now.y[0], vy0 * t, 1e-12);
+      EXPECT_NEAR(now.z[0], z0 + vz0 * t + 0.5 * az * t * t, 1e-12) << "t = " << t;
+      EXPECT_NEAR(now.vz[0], vz0 + az * t, 1e-12);
+    }
+    if (stepper == RigConfig::Stepper::block) {  // it flew: no bead-step on the fine level
+      EXPECT_EQ(s.flight_plan().active_bead_steps, 0u);
+      EXPECT_GT(s.flight_plan().plans, 1000u);
+    }
+  }
+}
+
+// Two beads that collide (oblique, spinning). From the same state 5 µm before contact, both paths step
+// them through the same kernel: the same velocities, spins and springs, bit for bit, without charge; with
+// charge, the charge moved to 1e-3 of it: the field the exchange reads (docs/model.md §5) holds the
+// partner's charge where the field last refreshed it, and the block path refreshes on its grid of 64 steps
+// while the fixed one does every 30 steps and whenever the beads leave its extrapolation (measured: 5e-4). From 8 radii apart the flights end 5e-16 m apart (the fixed path's sum of
+// 10⁴ drifts rounds; the closed form does not), and a contact resolved in steps of 1 µs moves its outcome
+// by ~4e4/s times that: the outcomes agree to 1e-9 of the speed.
+struct PairOutcome {
+  Beads beads;
+  double spring = 0;  // m, |ξ| of the pair's slot in mid-contact
+  std::uint64_t contacts = 0;
+};
+
+PairOutcome collide(const RigConfig& c, double gap, double offset, bool charged) {
+  const double r = c.bead_radius(), speed = 0.3;
+  DemSystem s(c);
+  const double half = std::sqrt(std::pow(2 * r + gap, 2) - offset * offset) / 2;
+  s.add_bead(-half, 0, 0.01, r);
+  s.add_bead(half, offset, 0.01, r);
+  Beads& b = s.beads();
+  b.vx[0] = speed; b.vx[1] = -speed;
+  b.wz[0] = 40; b.wy[1] = -25;  // rad/s
+  if (charged) {
+    b.charge[0] = 2e-11;
+    b.charge[1] = -1e-11;
+  }
+  PairOutcome out;
+  const std::uint64_t flight = static_cast<std::uint64_t>(gap / (2 * speed) / c.time_step);
+  s.run(flight + 5);  // mid-contact: the tangential spring is loaded
+  const NeighbourList& list = s.neighbours();
+  for (std::size_t k = 0; k < list.pair_count(); ++k)
+    out.spring = std::hypot(list.slots.xi_x[k], list.slots.xi_y[k], list.slots.xi_z[k]);
+  s.run(200);  // apart again
+  out.beads = static_cast<const DemSystem&>(s).beads();
+  out.contacts = s.collisions().count[kBeadBead];
+  return out;
+}
+
+TEST(BlockStepperTest, ABeadBeadCollisionEndsAsOnTheFixedPath) {
+  RigConfig c = testing::quiet_rig();
+  c.gravity = 0;
+  const double r = c.bead_radius(), speed = 0.3;
+  const RigConfig fixed = with_stepper(c, RigConfig::Stepper::fixed), block = with_stepper(c, RigConfig::Stepper::block);
+  for (double offset : {0.0, 0.3 * r, 1.1 * r}) {
+    const PairOutcome a = collide(fixed, 5e-6, offset, false), b = collide(block, 5e-6, offset, false);
+    ASSERT_EQ(a.contacts, 1u);
+    EXPECT_EQ(b.contacts, 1u);
+    EXPECT_EQ(b.beads.vx, a.beads.vx) << "offset " << offset;
+    EXPECT_EQ(b.beads.vy, a.beads.vy);
+    EXPECT_EQ(b.beads.wz, a.beads.wz);
+    EXPECT_EQ(b.beads.wy, a.beads.wy);
+    EXPECT_EQ(b.spring, a.spring);
+    if (offset > 0) EXPECT_GT(a.spring, 0.0);
+    // after a flight of 6 radii (the pre-contact states differ in their last bits)
+    const PairOutcome far_a = collide(fixed, 6 * r, offset, false), far_b = collide(block, 6 * r, offset, false);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(far_b.beads.vx[i], far_a.beads.vx[i], 1e-9 * speed) << "offset " << offset;
+      EXPECT_NEAR(far_b.beads.vy[i], far_a.beads.vy[i], 1e-9 * speed);
+      EXPECT_NEAR(far_b.beads.wz[i], far_a.beads.wz[i], 1e-9 * speed / r);
+    }
+  }
+  c.charging.enabled = true;
+  const PairOutcome a = collide(with_stepper(c, RigConfig::Stepper::fixed), 5e-6, 0.3 * r, true);
+  const PairOutcome b = collide(with_stepper(c, RigConfig::Stepper::block), 5e-6, 0.3 * r, true);
+  for (int i = 0; i < 2; ++i) {
+    const double moved = a.beads.charge[i] - (i == 0 ? 2e-11 : -1e-11);
+    EXPECT_NE(moved, 0.0);
+    EXPECT_NEAR(b.beads.charge[i], a.beads.charge[i], 1e-3 * std::fabs(moved)) << "bead " << i;
+  }
+}
+
+// A bead that meets the shaken plate at several phases, charging: from the same state 5 µm above it, the
+// same rebound, spin and charge bit for bit (a lone bead's field is the same on both paths); dropped from
+// 4 mm, after its flight, to 1e-9 of the impact speed (as for two beads above), on its first impact.
+TEST(BlockStepperTest, APlateImpactEndsAsOnTheFixedPathAtEveryPhase) {
+  RigConfig c;
+  c.charging.enabled = true;
+  for (double phase : {0.0, 1.3, 2.6, 3.9, 5.2}) {
+    for (double height : {5e-6, 4e-3}) {
+      std::array<Beads, 2> after;
+      int k = 0;
+      for (auto stepper : {RigConfig::Stepper::fixed, RigConfig::Stepper::block}) {
+        DemSystem s(with_stepper(c, stepper));
+        ShakerDrive d = c.drive;
+        d.t0 = 0;
+        d.phase = phase;
+        ShakerMotion m;
+        m.apply(d);
+        s.set_shaker(m);
+        s.add_bead(0, 0, m.at(0).displacement + c.bead_radius() + height, c.bead_radius());
+        s.beads().vx[0] = 0.05;  // a glancing impact: friction and spin too
+        s.beads().vz[0] = -0.3;
+        // until the first impact is over (its counter counts it when it ends), then a little more
+        testing::run_until(s, 0.1, [&] { return s.collisions().count[kBeadPlate] > 0; });
+        s.run(50);
+        after[k++] = static_cast<const DemSystem&>(s).beads();
+      }
+      const std::string where = "phase " + std::to_string(phase) + ", from " + std::to_string(height) + " m";
+      if (height < 1e-5) {
+        EXPECT_EQ(after[1].vz[0], after[0].vz[0]) << where;
+        EXPECT_EQ(after[1].wy[0], after[0].wy[0]) << where;
+        EXPECT_EQ(after[1].charge[0], after[0].charge[0]) << where;
+      } else {
+        EXPECT_NEAR(after[1].vz[0], after[0].vz[0], 1e-9 * 0.3) << where;
+        EXPECT_NEAR(after[1].wy[0], after[0].wy[0], 1e-9 * 0.3 / c.bead_radius()) << where;
+        EXPECT_NEAR(after[1].charge[0], after[0].charge[0], 1e-9 * std::fabs(after[0].charge[0])) << where;
+      }
+      EXPECT_NE(after[0].charge[0], 0.0) << where;
+    }
+  }
+}
+
+TEST(BlockStepperTest, AVibratedBedIsDeterministicAndResumesBitForBit) {
+  // mechanics: the same bed twice gives the same run; a checkpoint at the end of an interval (every
+  // multiple of block_steps is one) restored into a new system continues exactly as the uninterrupted run
+  const RigConfig c = with_stepper(testing::bed_rig(1e-3), RigConfig::Stepper::block);
+  DemSystem a(c), b(c);
+  build_settled_bed(a, c);
+  build_settled_bed(b, c);
+  while (a.step_count() % static_cast<std::uint64_t>(c.block_steps) != 0 || a.step_count() < 150000) a.step();
+  std::stringstream checkpoint;
+  a.save(checkpoint);
+  a.run(40000);
+  b.run(a.step_count() - b.step_count());
+  DemSystem restored(c);
+  restored.restore(checkpoint);
+  restored.run(40000);
+  for (const DemSystem* other : {&b, &restored}) {
+    EXPECT_EQ(other->time(), a.time());
+    EXPECT_EQ(other->beads().x, a.beads().x);
+    EXPECT_EQ(other->beads().vz, a.beads().vz);
+    EXPECT_EQ(other->beads().wx, a.beads().wx);
+    EXPECT_EQ(other->collisions().count[kBeadBead], a.collisions().count[kBeadBead]);
+  }
+  EXPECT_GT(a.collisions().count[kBeadPlate], 0u);
+  // most bead-steps are flights
+  EXPECT_LT(a.flight_plan().active_bead_steps, a.flight_plan().bead_steps / 2);
+}
+
+TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
+  RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block);
+  c.charging.field.threads = 1;
+  DemSystem one(c);
+  c.charging.field.threads = 2;
+  DemSystem two(c);
+  build_settled_bed(one, c);
+  build_settled_bed(two, c);
+  one.run(50000);
+  two.run(50000);
+  EXPECT_EQ(one.beads().x, two.beads().x);
+  EXPECT_EQ(one.beads().charge, two.beads().charge);
+  EXPECT_GT(std::fabs(one.bead_charge()), 0.0);
+}
+
+TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {
+  const RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.2, true), RigConfig::Stepper::block);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(20000);
+  GuardedStepper guarded(s, StepLimits());
+  s.beads().vz[40] = std::nan("");
+  std::optional<StepFault> fault;
+  for (int k = 0; k < 200 && !fault; ++k) fault = guarded.step();
+  ASSERT_TRUE(fault.has_value());
+  EXPECT_EQ(fault->what, "non-finite state");
+  EXPECT_EQ(fault->bead, 40) << fault->message();
+}
+
+}  // namespace
+}  // namespace tribo
