@@ -8,6 +8,7 @@
   <arg name="record" default="false" doc="rosbag record the rig topics to `bag`"/>
   <arg name="bag" default="$(optenv PWD /tmp)/rig.bag" doc="bag file written when record is true"/>
   <arg name="rviz" default="false" doc="open rviz with config/tribo_rig.rviz"/>
+  <arg name="rviz_respawn" default="false" doc="start rviz again when it exits (rviz.test kills one that hangs at its OpenGL start)"/>
   <arg name="snapshots" default="false" doc="run the snapshot node (service snapshot/render)"/>
   <arg name="snapshot_every" default="0" doc="s of sim time between PNG snapshots; 0 = on request only"/>
   <arg name="snapshot_dir" default="$(optenv PWD /tmp)/snapshots" doc="where the snapshot node writes"/>
@@ -58,5 +59,6 @@
   <node if="$(arg record)" name="recorder" pkg="rosbag" type="record" output="screen"
         args="-O $(arg bag) /clock /tf particles/states particles/cloud bed/charge collisions/stats rig/markers
               shaker/drive shaker/state electrometer/reading /diagnostics"/>
-  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find tribo_rig)/config/tribo_rig.rviz"/>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" respawn="$(arg rviz_respawn)"
+        args="-d $(find tribo_rig)/config/tribo_rig.rviz"/>
 </launch>

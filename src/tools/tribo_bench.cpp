@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "core/checkpoint_file.h"
 #include "core/bed.h"
 #include "core/config.h"
 #include "core/field.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   std::string heights_file, lammps_file, name = "mechanics";
   bool guards = false;
   std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
+  std::string save_file;     // a checkpoint of the state at the end (scripts/bench's charged beds)
   tribo::cli::Args args(argc, argv, "tribo_bench", "");
   while (args.next()) {
     const std::string& arg = args.option();
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
     else if (arg == "--name") name = v;
     else if (arg == "--jitter") jitter = std::atof(v.c_str());
     else if (arg == "--settled") settled_file = v;
+    else if (arg == "--save") save_file = v;
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
     else if (arg == "--guards") {  // time the step with the step guards after each step, as the runner runs it
       if (v != "on" && v != "off") args.refuse("--guards " + v + ": allowed: on, off");
@@ -167,6 +170,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), error.rms_relative, error.global);
       field_error = std::max(field_error, error.rms_relative);
       field_error_global = std::max(field_error_global, error.global);
+    }
+  }
+  if (!save_file.empty()) {
+    try {
+      tribo::write_checkpoint(system, save_file);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "tribo_bench: %s\n", e.what());
+      return 1;
     }
   }
   struct rusage usage;

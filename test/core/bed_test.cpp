@@ -104,6 +104,20 @@ TEST(AllocationTest, VibratedBedStepsAllocateNothing) {
   EXPECT_GT(s.neighbours().builds(), builds) << "the measured stretch should include list rebuilds";
 }
 
+TEST(AllocationTest, BlockStepperAllocatesNothing) {
+  // its plans reuse their arrays: a charging 8 g bed on the block stepper, once they have grown
+  RigConfig c = testing::bed_rig(8e-3, 0.3, true);
+  c.stepper = RigConfig::Stepper::block;
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(40000);
+  const std::uint64_t plans = s.flight_plan().plans;
+  const long before = g_allocations.load();
+  s.run(30000);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(s.flight_plan().plans, plans + 400) << "the measured stretch should make plans";
+}
+
 TEST(AllocationTest, ChargingBedStepsAllocateNothing) {
   // the production field too: its refreshes, moved charges and (forced on this bed) near/far split
   for (int split_beads : {100000000, 500}) {

@@ -75,6 +75,12 @@ class LoadTest(unittest.TestCase):
         rosnode.kill_nodes(["/recorder"])
         while os.path.exists(BAG + ".active") and time.monotonic() - start < WALL_LIMIT:
             time.sleep(0.1)
+        settled = [rss for _, s, rss in cls.samples if s > 10.0]
+        if settled:  # the figures, for docs/faults.md
+            print("[load] client: %s" % json.dumps(cls.report))
+            for node in ("simulator", "shaker"):
+                print("[load] %s resident memory: %d kB at 10 s, %d kB at most after" %
+                      (node, settled[0][node], max(r[node] for r in settled)))
         cls.bag = {}
         with rosbag.Bag(BAG) as bag:
             for topic, msg, _ in bag.read_messages():

@@ -4,8 +4,13 @@ beads as charge-coloured spheres (the diverging map's blue-purple-red, unlike an
 white background, grey grid and plate, pale wall) in a blob near the middle of the view. Before the
 beads exist, the same test finds none: it checks pixels, not only that rviz started."""
 import os
+import signal
 import time
 import unittest
+import xmlrpc.client
+
+import rosgraph
+import rosnode
 
 import rospy
 import rostest
@@ -26,10 +31,40 @@ def bead_pixels(image):
     return found, (w, h)
 
 
+def cloud_subscribers(master):
+    _, subscribers, _ = master.getSystemState()
+    return [nodes for topic, nodes in subscribers if topic == "/particles/cloud"]
+
+
+def bring_up_rviz(attempts=4, patience=45.0):
+    """Waits for rviz to subscribe to the beads; kills an rviz that hangs at its OpenGL start (a known
+    rviz/Mesa hang, seen under load) so that roslaunch starts it again (rviz.test: rviz_respawn).
+    Returns the number of restarts."""
+    master = rosgraph.Master("/rviz_screenshot_test")
+    for attempt in range(attempts):
+        start = time.monotonic()
+        while time.monotonic() - start < patience:
+            if cloud_subscribers(master):
+                return attempt
+            time.sleep(0.5)
+        try:
+            code, _, pid = xmlrpc.client.ServerProxy(rosnode.get_api_uri(master, "/rviz")).getPid("/rviz_screenshot_test")
+            if code == 1:
+                print(f"[rviz_test] rviz did not subscribe in {patience:.0f} s: killing it (pid {pid}) to start it again",
+                      flush=True)
+                os.kill(pid, signal.SIGKILL)
+        except Exception as error:  # not registered yet: give it the next round
+            print(f"[rviz_test] rviz not reachable ({error}); waiting again", flush=True)
+    raise AssertionError(f"rviz did not come up in {attempts} attempts of {patience:.0f} s")
+
+
 class RvizTest(unittest.TestCase):
     def test_screenshot_shows_the_beads(self):
         rospy.init_node("rviz_screenshot_test")
         path = rospy.get_param("~screenshot")
+        restarts = bring_up_rviz()
+        if restarts:
+            print(f"[rviz_test] rviz came up after {restarts} restart(s)", flush=True)
         deadline = time.monotonic() + 180
         # wait for the run to be under way (sim time, paced at real time), then let rviz draw
         while rospy.get_time() < 2.0 and time.monotonic() < deadline:

@@ -7,6 +7,11 @@ two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-ste
 short stretch), field_rms_error (the worst of 20 instants against the direct sum, docs/model.md §4) and
 fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
+full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking at 95 beads, 90 s at
+764: where the charged beads press on the side wall and the step costs most), from a checkpoint that the
+bench makes once and keeps in build/bench (delete it to make it again). A prefix fixed_ or block_ chooses
+the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
+and fine_share, the share of bead-steps on the fine (1 µs) level.
 """
 import argparse
 import json
@@ -20,6 +25,9 @@ from tribo_tools import UserError
 from tribo_tools.lammps import peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, executable, package_root
+
+CHARGED_SECONDS = {95: 60.0, 764: 90.0}  # s of shaking with K_r = 0 before a charged case
+CHARGED_SET = ["--set", "charging.enabled=true", "--set", "charging.relaxation_fraction=0"]
 
 # the wider cup of the 10000-bead case: a 105 g bed in the 50 mm cup would be 60 mm deep
 WIDE_RADIUS = 0.09  # m
@@ -36,6 +44,22 @@ def run_ours(rig, beads, warm_s, timed_s, extra=()):
                   "--timed", str(timed_s), *extra)
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
+
+
+def charged_file(beads):
+    return os.path.join(package_root(), "build", "bench", f"charged_{beads}.ckpt")
+
+
+def charged_bed(rig, beads, box, settled):
+    """The charged bed of full_<beads>_charged, made once (the block stepper shakes it) and kept."""
+    path = charged_file(beads)
+    if os.path.exists(path):
+        return
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    seconds = CHARGED_SECONDS[beads]
+    log(f"charging the {beads}-bead bed for {seconds:.0f} s of sim time with K_r = 0, once (kept as {path})")
+    run_ours(rig, beads, seconds, 1e-3, box + CHARGED_SET + ["--set", "integration.stepper=block", "--settled",
+                                                              settled, "--save", path])
 
 
 def box_radius(world, beads):
@@ -83,7 +107,9 @@ def main(argv=None):
         args.cases = ",".join(["mechanics_95", "mechanics_764"] + big +
                               ["full_95", "full_764"] + ([] if args.quick else ["full_10000"]) +
                               ["block_mechanics_95", "block_mechanics_764", "block_full_95", "block_full_764"] +
-                              ([] if args.quick else ["block_full_10000"]) + ["snapshot_764"])
+                              ([] if args.quick else ["block_full_10000"]) +
+                              ["full_95_charged", "block_full_95_charged"] +
+                              ([] if args.quick else ["full_764_charged", "block_full_764_charged"]) + ["snapshot_764"])
     try:
         results = bench(args)
         out = args.out or os.path.join(package_root(), "bench", "bench.json")
@@ -113,8 +139,12 @@ def bench(args):
             for prefix in ("fixed", "block"):
                 if name.startswith(prefix + "_"):
                     stepper = prefix
-            kind, beads = name[len(stepper) + 1 if stepper else 0:].rsplit("_", 1)
+            rest = name[len(stepper) + 1 if stepper else 0:]
+            charged = rest.endswith("_charged")
+            kind, beads = rest[:-len("_charged") if charged else None].rsplit("_", 1)
             beads = int(beads)
+            if charged and (kind != "full" or beads not in CHARGED_SECONDS):
+                raise UserError(f"unknown case {name}; charged cases are full_95_charged and full_764_charged")
             if kind == "snapshot":
                 results.append(bench_snapshot(rig, beads, work, 3 if args.quick else 5))
                 log(json.dumps(results[-1]))
@@ -135,9 +165,12 @@ def bench(args):
             ours_args = box + (["--set", "charging.enabled=true", "--name", "full"] if kind == "full" else [])
             if stepper:
                 ours_args += ["--set", f"integration.stepper={stepper}"]
+            if charged:
+                ours_args += CHARGED_SET[2:]
+                charged_bed(rig, beads, box, os.path.join(work, f"settled_{beads}.ckpt"))
             # every run of every case with these beads starts from one settled bed, settled once (10^4
             # beads take minutes), which LAMMPS gets too
-            ours_args += ["--settled", os.path.join(work, f"settled_{beads}.ckpt")]
+            ours_args += ["--settled", charged_file(beads) if charged else os.path.join(work, f"settled_{beads}.ckpt")]
             ours, theirs, rtf, rss, errors, fine = [], [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
@@ -165,7 +198,7 @@ def bench(args):
                 "peak_rss_mb": round(max(rss), 2),
                 "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
             }
-            if kind == "full":
+            if kind == "full" and not charged and stepper != "block":  # (the field's figures: once per bed)
                 # the reference path (direct sum every step and at every contact), a short stretch after
                 # the same (production) warm-up
                 short = 20 if big else 2000
