@@ -6,7 +6,8 @@
 // it steps at every time step through the fixed path's kernels (velocity Verlet, Hertz–Mindlin with its
 // spring history, the charge exchange). Every other bead flies: its position and velocity are the
 // closed form from the interval's start, computed from the integer step count, never accumulated, under
-// gravity and the field held from the interval's start. At the interval's end every bead is brought to
+// gravity and the field at the interval's start moving on by the field's linear extrapolation in time
+// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. At the interval's end every bead is brought to
 // that step and the forces of all of them are computed as the fixed path would.
 //
 // "Could touch" is decided from bounds over the interval of τ seconds: a bead moves at most
@@ -52,17 +53,18 @@ void merge(DriftSurvey& into, const DriftSurvey& s) {
 void DemSystem::sync_view() const {
   if (!plan_.valid || !plan_.view_stale) return;
   const double tau = double(steps_ - plan_.start) * dt_;
-  const double half_tau2 = 0.5 * tau * tau;
+  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
   Beads& b = beads_;
   const std::size_t n = b.size();
+  const FlightPlan& p = plan_;
   for (std::size_t i = 0; i < n; ++i) {
-    if (plan_.active[i]) continue;
-    b.x[i] = plan_.x0[i] + plan_.vx0[i] * tau + plan_.ax[i] * half_tau2;
-    b.y[i] = plan_.y0[i] + plan_.vy0[i] * tau + plan_.ay[i] * half_tau2;
-    b.z[i] = plan_.z0[i] + plan_.vz0[i] * tau + plan_.az[i] * half_tau2;
-    b.vx[i] = plan_.vx0[i] + plan_.ax[i] * tau;
-    b.vy[i] = plan_.vy0[i] + plan_.ay[i] * tau;
-    b.vz[i] = plan_.vz0[i] + plan_.az[i] * tau;
+    if (p.active[i]) continue;
+    b.x[i] = p.x0[i] + p.vx0[i] * tau + p.ax[i] * half_tau2 + p.jx[i] * sixth_tau3;
+    b.y[i] = p.y0[i] + p.vy0[i] * tau + p.ay[i] * half_tau2 + p.jy[i] * sixth_tau3;
+    b.z[i] = p.z0[i] + p.vz0[i] * tau + p.az[i] * half_tau2 + p.jz[i] * sixth_tau3;
+    b.vx[i] = p.vx0[i] + p.ax[i] * tau + p.jx[i] * half_tau2;
+    b.vy[i] = p.vy0[i] + p.ay[i] * tau + p.jy[i] * half_tau2;
+    b.vz[i] = p.vz0[i] + p.az[i] * tau + p.jz[i] * half_tau2;
   }
   plan_.view_stale = false;
 }
@@ -86,11 +88,22 @@ void DemSystem::begin_flights() {
   p.ax.resize(n);
   p.ay.resize(n);
   p.az.resize(n);
+  p.jx.assign(n, 0.0);
+  p.jy.assign(n, 0.0);
+  p.jz.assign(n, 0.0);
   p.reach.resize(n);
   for (int i = 0; i < n; ++i) {
     p.ax[i] = b.fx[i] * b.inv_mass[i];
     p.ay[i] = b.fy[i] * b.inv_mass[i];
     p.az[i] = b.fz[i] * b.inv_mass[i];
+    if (charging_) {  // q/m dE/dt, from the field's slope per step
+      double sx, sy, sz;
+      field_.slope_of(i, sx, sy, sz);
+      const double k = b.charge[i] * b.inv_mass[i] / dt_;
+      p.jx[i] = k * sx;
+      p.jy[i] = k * sy;
+      p.jz[i] = k * sz;
+    }
   }
   // Each bead's reach over τ. A bead in flight: its parabola, |v| τ + |a| τ²/2, a bound that holds. A bead
   // touching something: its acceleration is the contact's and lasts only the contact, so its reach takes
@@ -119,9 +132,10 @@ void DemSystem::begin_flights() {
       v_bound[i] = 2 * v + 2 * plate_speed;
       const double q_over_m = std::fabs(b.charge[i]) * b.inv_mass[i];
       a_bound[i] = gravity_ + (charging_ ? q_over_m * norm(field_.ex[i], field_.ey[i], field_.ez[i]) : 0.0);
-    } else {
+    } else {  // (the jerk's part, |j| τ³/6, as |j| τ/3 in the acceleration: τ at most block_steps steps)
       v_bound[i] = v;
-      a_bound[i] = norm(p.ax[i], p.ay[i], p.az[i]);
+      a_bound[i] = norm(p.ax[i], p.ay[i], p.az[i]) +
+                   norm(p.jx[i], p.jy[i], p.jz[i]) * double(block_steps_) * dt_ / 3;
     }
     v_max = std::max(v_max, v_bound[i]);
     a_max = std::max(a_max, a_bound[i]);
@@ -244,6 +258,8 @@ void DemSystem::step_block() {
     plate_ = shaker_.at(time_);  // the drive may have changed since the last step
     compute_forces();
   }
+  // a restored or newly charging system may have no field yet: this step's forces came with the state
+  if (charging_ && field_.ex.size() != beads_.size()) field_.update(beads_, steps_);
   if (!plan_.valid) begin_flights();
   Beads& b = beads_;
   const int* act = plan_.active_beads.data();
@@ -294,7 +310,9 @@ void DemSystem::step_block() {
     if (steps_ < plan_.end) ++plan_.early_ends;
     end_flights();
     neighbours_.update(b);
-    compute_forces(steps_ % static_cast<std::uint64_t>(block_steps_) == 0);
+    const bool on_grid = steps_ % static_cast<std::uint64_t>(block_steps_) == 0;
+    if (charging_ && !on_grid) field_.extrapolate_all(steps_);  // the field of now, for every bead
+    compute_forces(on_grid);
     kick();
     return;
   }

@@ -62,7 +62,8 @@ struct FlightPlan {
   std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
   std::vector<double> x0, y0, z0;        // m, every bead at `start`
   std::vector<double> vx0, vy0, vz0;     // m/s, flying beads at `start`
-  std::vector<double> ax, ay, az;        // m/s², flying beads' held acceleration (gravity and field)
+  std::vector<double> ax, ay, az;        // m/s², flying beads' acceleration at `start` (gravity and field)
+  std::vector<double> jx, jy, jz;        // m/s³, its rate of change: the field's extrapolation in time
   std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
   std::vector<unsigned char> touching;   // per bead, in a contact at `start`
   std::vector<double> v_bound, a_bound;  // m/s, m/s²: the bounds its reach is made of

@@ -360,6 +360,15 @@ void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int cou
   }
 }
 
+void FieldSolver::extrapolate_all(std::uint64_t step) {
+  const std::size_t n = ex.size();
+  if (settings_.reference || total_base_x_.size() != n) return;
+  const double steps = double(step - total_since_);
+  extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), ex.data());
+  extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), ey.data());
+  extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), ez.data());
+}
+
 void FieldSolver::extrapolate_some(const int* which, int count, std::uint64_t step) {
   if (settings_.reference || total_base_x_.size() != ex.size()) return;
   const double steps = double(step - total_since_);

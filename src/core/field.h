@@ -67,6 +67,16 @@ class FieldSolver {
   // adds it (against the threshold of the last update): the contact partners of an active bead see it at
   // once, as on the fixed path.
   void add_moved_charges_of(const Beads& beads, const int* which, int count);
+  // E at step `step` for every bead by the same extrapolation (the block stepper at an interval's end
+  // between two updates, and the field the block stepper's flights follow, for the error measure)
+  void extrapolate_all(std::uint64_t step);
+  // dE_i/dstep of the extrapolation, V/m per step (zero before the first slope; the reference path: zero)
+  void slope_of(int i, double& sx, double& sy, double& sz) const {
+    const bool have = !settings_.reference && static_cast<std::size_t>(i) < total_slope_x_.size();
+    sx = have ? total_slope_x_[i] : 0.0;
+    sy = have ? total_slope_y_[i] : 0.0;
+    sz = have ? total_slope_z_[i] : 0.0;
+  }
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
     far_.held_q.clear();

@@ -161,6 +161,8 @@ int main(int argc, char** argv) {
       before.x = system.beads().x;
       before.y = system.beads().y;
       before.z = system.beads().z;
+      // the block stepper's flights follow the field's extrapolation in time: measure that field
+      if (system.block_stepping()) system.field().extrapolate_all(system.step_count());
       const std::size_t n = before.size();
       ex.assign(n, 0); ey.assign(n, 0); ez.assign(n, 0);
       tribo::direct_field(before, ex.data(), ey.data(), ez.data());

@@ -187,6 +187,21 @@ TEST(BlockStepperTest, AVibratedBedIsDeterministicAndResumesBitForBit) {
   EXPECT_LT(a.flight_plan().active_bead_steps, a.flight_plan().bead_steps / 2);
 }
 
+TEST(BlockStepperTest, ARestoredBedStartsCharging) {
+  // a settled bed saved without charging, restored into a charging block-stepped system (as tribo_bench
+  // does with its settled beds): its field is made at the first step
+  const RigConfig plain = testing::bed_rig(1e-3);
+  DemSystem settled(plain);
+  build_settled_bed(settled, plain);
+  std::stringstream checkpoint;
+  settled.save(checkpoint);
+  DemSystem s(with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block));
+  s.restore(checkpoint);
+  s.run(100000);
+  EXPECT_GT(s.bead_charge(), 0.0);
+  EXPECT_EQ(s.field().ex.size(), s.beads().size());
+}
+
 TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
   RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block);
   c.charging.field.threads = 1;
