@@ -175,6 +175,11 @@ if(TRIBO_TESTS)
   add_test(NAME peer_collisions COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
   set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
+  # the same collisions on the block stepper (docs/physics.md, "Block time steps")
+  add_test(NAME peer_collisions_block COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py
+           --ours-set integration.stepper=block)
+  set_tests_properties(peer_collisions_block PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest

@@ -79,10 +79,10 @@ SettleReport settle(DemSystem& system, const RigConfig& config,
   const double fall_time = config.gravity > 0 ? std::sqrt(2 * std::max(top, 0.0) / config.gravity) : 0;
   const double t_start = system.time();
   const std::uint64_t chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / system.time_step()));
-  Beads& beads = system.beads();
   int quiet_ms = 0;
   while (true) {
     system.run(chunk);
+    Beads& beads = system.beads();  // after the steps (the block stepper brings its flights to now)
     // Without rolling resistance a bead rolling on the plate never stops: once the beads have had
     // time to land, settling (preparation only, never the measured run) damps all motion with a
     // 10 ms time constant.

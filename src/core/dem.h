@@ -89,7 +89,8 @@ class DemSystem {
 
   // The beads at the current step. The block stepper keeps beads in flight elsewhere and writes them
   // here on demand: the const view brings them to now; the mutable one also ends the flights, since the
-  // caller may change them.
+  // caller may change them. So fetch them again after stepping: a reference kept over steps sees beads in
+  // flight where they were.
   Beads& beads() {
     end_flights();
     return beads_;

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
   if (config.drive.enabled) system.apply_drive(config.drive);
   for (long step = 0;; ++step) {
     if ((every > 0 && step % every == 0) || step == steps) {
+      const tribo::Beads& beads = std::as_const(system).beads();  // of now: fetched after the steps
       for (std::size_t i = 0; i < beads.size(); ++i)
         std::printf("%ld %zu %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", step, i + 1, beads.x[i],
                     beads.y[i], beads.z[i], beads.vx[i], beads.vy[i], beads.vz[i], beads.wx[i], beads.wy[i],
