@@ -24,9 +24,11 @@ from tribo_tools.rig import RigValues, executable
 TIMES = (2.0, 5.0, 10.0)  # s of shaking: Q(t)
 
 
-def run(bed_mass, seed, duration, stepper, out):
+def run(bed_mass, seed, duration, stepper, out, sets=()):
     cmd = [executable("tribo_run"), "--bed-mass", str(bed_mass), "--duration", str(duration), "--seed", str(seed),
            "--quiet", "--checkpoint-every", "0", "--out", out, "--set", f"integration.stepper={stepper}"]
+    for kv in sets:
+        cmd += ["--set", kv]
     subprocess.run(cmd, check=True)
     return os.path.join(out, "run.bag")
 
@@ -49,7 +51,7 @@ def figures(bag, rig, duration):
     t, q, m = data.bed_charge["t"], data.bed_charge["bead_charge"], data.bed_charge["bed_mass"]
     start = r["start"]["value"]
     for at in TIMES:
-        if at <= duration + 1e-9:
+        if at <= duration + 1e-9 and np.any(q != 0):
             k = int(np.argmin(np.abs(t - (start + at))))
             out[f"Q_{at:g}s_nC_per_g"] = 1e6 * float(q[k] / m[k])
     return out
@@ -69,6 +71,8 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=4, help="independent beds per path (default 4)")
     ap.add_argument("--duration", type=float, default=10.0, help="s of shaking per run (default 10)")
     ap.add_argument("--out", default="stepper_check.json")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a configuration override for both paths (repeatable), e.g. charging.enabled=false")
     args = ap.parse_args(argv)
     if args.seeds < 2:
         print("stepper_check: --seeds must be at least 2 (the error is the spread between seeds)", file=sys.stderr)
@@ -86,7 +90,7 @@ def main(argv=None):
                         print(f"[stepper_check] {1e3 * bed:g} g bed, seed {seed}, {stepper} stepper, "
                               f"{args.duration:g} s", file=sys.stderr, flush=True)
                         out = os.path.join(work, f"{bed}_{stepper}_{seed}")
-                        per_path[stepper].append(figures(run(bed, seed, args.duration, stepper, out), rig,
+                        per_path[stepper].append(figures(run(bed, seed, args.duration, stepper, out, args.set), rig,
                                                          args.duration))
                 for key in per_path["fixed"][0]:
                     a = [f[key] for f in per_path["fixed"]]
