@@ -214,24 +214,8 @@ void DemSystem::active_forces() {
     b.fz[i] = -b.mass[i] * gravity_;
     b.tx[i] = b.ty[i] = b.tz[i] = 0;
   }
-  // §2 and §5–6: the pairs that may touch, pass 1 as in pair_contacts, then the same laws
-  const double* x = b.x.data(); const double* y = b.y.data(); const double* z = b.z.data();
-  const double* rad = b.radius.data();
-  const int* owner = neighbours_.owner.data();
-  const int* nbr = neighbours_.neighbour.data();
-  const double* area = neighbours_.slots.contact_area.data();
-  const int slots = static_cast<int>(plan_.pair_slots.size());
-  if (candidates_.size() < plan_.pair_slots.size()) candidates_.resize(plan_.pair_slots.size() + 16);
-  int* cand = candidates_.data();
-  int count = 0;
-  for (int s = 0; s < slots; ++s) {
-    const int k = plan_.pair_slots[s], i = owner[k], j = nbr[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double contact = rad[i] + rad[j];
-    cand[count] = k;
-    count += (dx * dx + dy * dy + dz * dz < contact * contact) || area[k] != 0;
-  }
-  pair_contact_laws(cand, count);
+  // §2 and §5–6: the pairs that may touch in this interval, through the same pair loop
+  pair_contacts(plan_.pair_slots.data(), static_cast<int>(plan_.pair_slots.size()));
   wall_contacts(act, na);
   if (!charging_) return;
   // §4: F = q E, the charges of now

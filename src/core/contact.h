@@ -79,4 +79,23 @@ inline Contact wall_contact(const Beads& b, int i, double overlap, double nx, do
   return c;
 }
 
+// Pass 1 of the pair loop: of the listed slots (all `count` slots when kListed is false), those whose two
+// beads touch now or touched at the last step (a contact area on record), into `candidates`; their number.
+// The bed is mostly a gas: few of them.
+template <bool kListed>
+int touching_slots(const int* __restrict listed, int count, const int* __restrict owner, const int* __restrict nbr,
+                   const double* __restrict x, const double* __restrict y, const double* __restrict z,
+                   const double* __restrict radius, const double* __restrict area, int* __restrict candidates) {
+  int found = 0;
+  for (int s = 0; s < count; ++s) {
+    const int k = kListed ? listed[s] : s, i = owner[k], j = nbr[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double contact = radius[i] + radius[j];
+    const bool touching = dx * dx + dy * dy + dz * dz < contact * contact;
+    candidates[found] = k;
+    found += (touching || area[k] != 0);
+  }
+  return found;
+}
+
 }  // namespace tribo

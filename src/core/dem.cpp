@@ -197,7 +197,7 @@ void DemSystem::add_wall_force(int i, const Contact& contact, const ContactForce
   b.tz[i] += ri * (nx * f.tangential_y - ny * f.tangential_x);
 }
 
-void DemSystem::pair_contacts() {
+void DemSystem::pair_contacts(const int* listed, int listed_count) {
   const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
   const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
   const int* __restrict owner = neighbours_.owner.data();
@@ -206,29 +206,12 @@ void DemSystem::pair_contacts() {
   double* __restrict area = s.contact_area.data();
   const int pairs = static_cast<int>(neighbours_.pair_count());
 
-  // pass 1: the slots that touch now or touched at the last step (the bed is mostly a gas, so few)
+  // pass 1: the slots that touch now or touched at the last step
   if (candidates_.size() < static_cast<std::size_t>(pairs)) candidates_.resize(pairs + pairs / 2);
   int* __restrict cand = candidates_.data();
-  int count = 0;
-  for (int k = 0; k < pairs; ++k) {
-    const int i = owner[k], j = nbr[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double contact = rad[i] + rad[j];
-    const bool touching = dx * dx + dy * dy + dz * dz < contact * contact;
-    cand[count] = k;
-    count += (touching || area[k] != 0);
-  }
+  const int count = listed ? touching_slots<true>(listed, listed_count, owner, nbr, x, y, z, rad, area, cand)
+                           : touching_slots<false>(nullptr, pairs, owner, nbr, x, y, z, rad, area, cand);
 
-  pair_contact_laws(cand, count);
-}
-
-void DemSystem::pair_contact_laws(const int* cand, int count) {
-  const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
-  const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
-  const int* __restrict owner = neighbours_.owner.data();
-  const int* __restrict nbr = neighbours_.neighbour.data();
-  PairSlots& s = neighbours_.slots;
-  double* __restrict area = s.contact_area.data();
   // pass 2: each contact's law, exchange and count
   double* xi_x = s.xi_x.data(); double* xi_y = s.xi_y.data(); double* xi_z = s.xi_z.data();
   const PlateCharge plate = exchange_.plate(plate_.displacement);

@@ -174,9 +174,8 @@ class DemSystem {
   void active_forces();    // the forces on the active beads, at a step inside a plan
   void compute_forces(bool update_field = true);
   void gravity_forces();  // §1: F = m g, torques zero
-  void pair_contacts();   // §2 and §5–6 at every bead–bead contact
-  // pass 2 of pair_contacts, over `count` list slots found touching (or touching at the last step)
-  void pair_contact_laws(const int* slots, int count);
+  // §2 and §5–6 at every bead–bead contact, of all the list's slots or the `count` slots of `listed`
+  void pair_contacts(const int* listed = nullptr, int count = 0);
   // the same at the plate, the side wall and the lid, for every bead or the `count` beads of `which`
   void wall_contacts(const int* which = nullptr, int count = -1);
   void coulomb_forces();  // §4: F = q E at the centres
