@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <sys/stat.h>
 
@@ -88,10 +89,24 @@ int main(int argc, char** argv) {
   std::map<double, tribo_rig::ParticleStates::ConstPtr> frames;
   std::map<double, double> plate;
   double bed_mass = 0;  // kg, m_b from bed/charge; a bag without it: the beads' own mass
-  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"particles/states", "shaker/state", "bed/charge"}))) {
-    if (auto s = m.instantiate<tribo_rig::ParticleStates>()) frames[s->header.stamp.toSec()] = s;
-    else if (auto p = m.instantiate<tribo_rig::ShakerState>()) plate[p->header.stamp.toSec()] = p->displacement;
-    else if (auto c = m.instantiate<tribo_rig::BedCharge>()) bed_mass = c->bed_mass;
+  std::size_t read = 0;
+  try {
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"particles/states", "shaker/state", "bed/charge"}))) {
+      if (auto s = m.instantiate<tribo_rig::ParticleStates>()) {
+        if (s->radius.size() != s->position.size())  // a damaged message: drawn from what came before
+          throw std::runtime_error("a particles/states message has " + std::to_string(s->position.size()) +
+                                   " positions and " + std::to_string(s->radius.size()) + " radii");
+        frames[s->header.stamp.toSec()] = s;
+      } else if (auto p = m.instantiate<tribo_rig::ShakerState>()) {
+        plate[p->header.stamp.toSec()] = p->displacement;
+      } else if (auto c = m.instantiate<tribo_rig::BedCharge>()) {
+        bed_mass = c->bed_mass;
+      }
+      ++read;
+    }
+  } catch (const std::exception& e) {  // a damaged chunk or message (test/fuzz/fuzz_bags.py --command)
+    std::fprintf(stderr, "tribo_snapshot: %s is damaged after %zu messages of the rig topics (%s); drawing from "
+                 "those\n", bag_path.c_str(), read, e.what());
   }
   if (frames.empty()) {
     std::fprintf(stderr, "tribo_snapshot: %s has no particles/states (tribo_rig/ParticleStates) to draw; a bag of the "

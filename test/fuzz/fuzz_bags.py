@@ -6,14 +6,20 @@ regions zeroed, repeated or cut, the file truncated), each read in this process 
 reader must either read the bag or refuse it with one UserError; any other exception, or a hang, is a
 crash, and its input is kept in the crashes directory (scripts/fuzz replays those first).
 
-fuzz_bags.py --seconds N --seed S --crashes DIR [--replay] FILE..."""
+With --command, the reader is a program instead (tribo_snapshot, the C++ one, through rosbag's library):
+each input is given to it as {bag}; it must exit 0, or 1 with a message on stderr; a signal (a crash, an
+abort, a sanitizer), another status, silence or 20 s is a crash.
+
+fuzz_bags.py --seconds N --seed S --crashes DIR [--replay] [--command "PROGRAM ARGS {bag}"] FILE..."""
 import argparse
 import contextlib
 import hashlib
 import io
 import os
 import random
+import shlex
 import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -57,11 +63,26 @@ def mutate(data, rng):
     return bytes(data)
 
 
-def try_one(data, workdir):
+def try_program(command, path):
+    """None if the program read the bag or refused it with one message; else what went wrong."""
+    argv = [word.replace("{bag}", path) for word in shlex.split(command)]
+    try:
+        done = subprocess.run(argv, capture_output=True, text=True, errors="replace", timeout=2 * HANG_SECONDS)
+    except subprocess.TimeoutExpired:
+        return "hang: %s took more than %d s" % (argv[0], 2 * HANG_SECONDS)
+    if done.returncode == 0 or (done.returncode == 1 and done.stderr.strip()):
+        return None
+    return "%s exited with %d%s:\n%s" % (argv[0], done.returncode,
+                                        " (a signal)" if done.returncode < 0 else "", done.stderr[-2000:])
+
+
+def try_one(data, workdir, command=None):
     """None if the reader read the bag or refused it with a UserError; else the traceback."""
     path = os.path.join(workdir, "input.bag")
     with open(path, "wb") as f:
         f.write(data)
+    if command:
+        return try_program(command, path)
     signal.alarm(HANG_SECONDS)
     try:
         with contextlib.redirect_stderr(io.StringIO()):  # rosbag's own warnings about the damage
@@ -91,6 +112,7 @@ def main():
     p.add_argument("--seed", type=int, default=0, help="0: random")
     p.add_argument("--crashes", required=True)
     p.add_argument("--replay", action="store_true", help="read each FILE once, unmutated (the kept crashes)")
+    p.add_argument("--command", help="a program that reads the bag {bag} instead of read_bags")
     p.add_argument("files", nargs="+")
     a = p.parse_args()
 
@@ -106,7 +128,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="tribo_fuzz_bags_") as workdir:
         if a.replay:
             for name, data in zip(a.files, inputs):
-                report = try_one(data, workdir)
+                report = try_one(data, workdir, a.command)
                 if report:
                     print("[fuzz] bags: %s fails again:\n%s" % (name, report), file=sys.stderr)
                     found += 1
@@ -116,13 +138,14 @@ def main():
         while time.monotonic() - start < a.seconds:
             data = mutate(rng.choice(inputs), rng)
             tried += 1
-            report = try_one(data, workdir)
+            report = try_one(data, workdir, a.command)
             if report:
                 keep(data, a.crashes, report)
                 found += 1
                 if found >= 5:
                     break
-    print("[fuzz] bags: %d inputs in %.0f s, %s" % (tried, a.seconds, "%d crash(es)" % found if found else
+    print("[fuzz] %s: %d inputs in %.0f s, %s" % ("bags (%s)" % os.path.basename(shlex.split(a.command)[0])
+                                                if a.command else "bags", tried, a.seconds, "%d crash(es)" % found if found else
                                                    "no crash or hang"), file=sys.stderr)
     return 1 if found else 0
 
