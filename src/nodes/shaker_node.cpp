@@ -74,6 +74,7 @@ class ShakerNode {
     updater_.setHardwareID("virtual mini-shaker");
     updater_.add("shaker drive", this, &ShakerNode::diagnose);
     drive_pub_.publish(to_msg(shaker_->motion().latest()));
+    drives_published_ = 1;
   }
 
  private:
@@ -89,6 +90,7 @@ class ShakerNode {
       if (t > now_ + 1e-12) break;
       tribo_rig::ShakerState msg = to_msg(shaker_->sense(t), t, gravity_);
       msg.header.stamp = bag_time(t);
+      msg.drives_published = drives_published_;
       state_pub_.publish(msg);
       ++next_sample_;
     }
@@ -96,7 +98,10 @@ class ShakerNode {
 
   // publishes an accepted change; logs both; /diagnostics at once, at most 10 times per second of wall time
   void report(const DriveChange& change, const char* what) {
-    if (change.accepted) drive_pub_.publish(to_msg(change.drive));
+    if (change.accepted) {
+      drive_pub_.publish(to_msg(change.drive));
+      ++drives_published_;
+    }
     log_.log(change.accepted, change.accepted ? change.reason : std::string(what) + ": " + change.reason);
     diagnostics_pending_ = true;
     update_diagnostics();
@@ -156,6 +161,7 @@ class ShakerNode {
   double state_rate_ = 0, gravity_ = 9.81;  // Hz of sim time, m/s^2
   double now_ = 0;
   std::uint64_t next_sample_ = 0;
+  std::uint32_t drives_published_ = 0;  // shaker/drive messages so far, carried by every shaker/state
   diagnostic_updater::Updater updater_;
   ros::WallTime last_forced_update_;
   bool diagnostics_pending_ = false;

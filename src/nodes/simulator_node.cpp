@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -348,12 +349,26 @@ class Simulator {
     shaker_wait_ += (ros::WallTime::now() - start).toSec();
   }
 
+  // A sample counts only once every drive the shaker had published by then has arrived: the two topics
+  // come over two connections, which a loaded machine can read out of order (the load test saw a sample
+  // overtake the drive published before it, and the drive arrive 18 ms late).
   void on_shaker_state(const tribo_rig::ShakerState& msg) {
-    shaker_time_ = std::max(shaker_time_, msg.header.stamp.toSec());  // (bag_time: at most 1 ns late)
+    pending_samples_.push_back({msg.header.stamp.toSec(), msg.drives_published});  // (bag_time: ≤ 1 ns late)
+    confirm_samples();
+  }
+  void confirm_samples() {
+    while (!pending_samples_.empty() && pending_samples_.front().second <= drives_received_) {
+      shaker_time_ = std::max(shaker_time_, pending_samples_.front().first);
+      pending_samples_.pop_front();
+    }
   }
 
   void on_drive(const tribo_rig::ShakerDrive& msg) {
     drive_seen_ = true;
+    // the publisher numbers its messages from 0: this one was the shaker's (seq + 1)th (a latched drive
+    // that stands for earlier ones counts for them)
+    drives_received_ = std::max<std::uint32_t>(drives_received_, msg.header.seq + 1);
+    confirm_samples();
     ShakerDrive d = from_msg(msg);
     const double now = system_ ? system_->time() : 0.0;
     if (!system_) return;
@@ -419,7 +434,9 @@ class Simulator {
   bool wait_for_shaker_ = false, drive_seen_ = false;
   bool lockstep_ = false;                  // hold_for_shaker
   double shaker_lead_ = 0.02;              // s of sim time, the shaker's ~command_lead
-  double shaker_time_ = -INFINITY;         // s of sim time, the last shaker/state sample seen
+  double shaker_time_ = -INFINITY;         // s of sim time, the last shaker/state sample confirmed
+  std::deque<std::pair<double, std::uint32_t>> pending_samples_;  // (s, drives published by then), unconfirmed
+  std::uint32_t drives_received_ = 0;      // shaker/drive messages the shaker had published by the last one received
   double shaker_wait_ = 0;                 // s of wall time spent waiting for the shaker
   long shaker_holds_ = 0;
   ros::Subscriber shaker_sub_;
