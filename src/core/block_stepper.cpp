@@ -31,13 +31,27 @@ constexpr double kStepSlack = 1e-6;     // m, a step's worth of motion below the
 
 double norm(double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); }
 
-// the most the plate (and the box with it) moves in τ from its state `p` under `motion`
-double plate_travel(const ShakerMotion& motion, const PlateState& p, double now, double tau) {
+// The plate's motion over the drive in force at `now`, from its state `p`: the larger of the present and
+// the target amplitude and frequency, and the ramp's rate of amplitude change.
+struct PlateBounds {
+  double omega = 0;      // rad/s
+  double amplitude = 0;  // m
+  double ramp_rate = 0;  // m/s, |dA/dt|
+  double speed() const { return amplitude * omega; }  // m/s, the largest |ż_p| of the sine
+};
+
+PlateBounds plate_bounds(const ShakerMotion& motion, const PlateState& p, double now) {
   const ShakerDrive& d = motion.drive_at(now);
-  const double omega = 2 * M_PI * std::max(p.frequency, d.frequency);
-  const double amplitude = std::max(p.amplitude, d.amplitude);
-  const double ramp_rate = d.ramp_duration > 0 ? std::fabs(d.amplitude - p.amplitude) / d.ramp_duration : 0.0;
-  const double acceleration = amplitude * omega * omega + 2 * ramp_rate * omega;
+  PlateBounds b;
+  b.omega = 2 * M_PI * std::max(p.frequency, d.frequency);
+  b.amplitude = std::max(p.amplitude, d.amplitude);
+  b.ramp_rate = d.ramp_duration > 0 ? std::fabs(d.amplitude - p.amplitude) / d.ramp_duration : 0.0;
+  return b;
+}
+
+// the most the plate (and the box with it) moves in τ from its state `p`
+double plate_travel(const PlateBounds& b, const PlateState& p, double tau) {
+  const double acceleration = b.amplitude * b.omega * b.omega + 2 * b.ramp_rate * b.omega;
   return std::fabs(p.velocity) * tau + 0.5 * acceleration * tau * tau;
 }
 
@@ -109,8 +123,8 @@ void DemSystem::begin_flights() {
   // touching something: its acceleration is the contact's and lasts only the contact, so its reach takes
   // the speed a collision could leave it with instead (|v| reversed, plus twice the plate's speed) under
   // gravity and the field; should it move further, the plan ends there (step_block).
-  const double plate_speed = 2 * M_PI * std::max(plate_.frequency, shaker_.drive_at(time_).frequency) *
-                             std::max(plate_.amplitude, shaker_.drive_at(time_).amplitude);
+  const PlateBounds plate = plate_bounds(shaker_, plate_, time_);
+  const double plate_speed = plate.speed();
   std::vector<unsigned char>& touching = p.touching;  // (the plan's arrays: a step allocates nothing once they grew)
   touching.assign(n, 0);
   for (int w = 0; w < kWallCount; ++w)
@@ -156,7 +170,7 @@ void DemSystem::begin_flights() {
   neighbours_.update(b, reach_max);  // the list must hold every pair that could touch before the next look
 
   // walls: a bead within its reach plus the box's travel of a wall, or still in contact with one
-  const double travel = plate_travel(shaker_, plate_, time_, tau);
+  const double travel = plate_travel(plate, plate_, tau);
   const double zp = plate_.displacement, lid_z = zp + box_.lid_height;
   for (int i = 0; i < n; ++i) {
     const double ri = b.radius[i], reach = p.reach[i] + travel;

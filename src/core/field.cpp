@@ -265,19 +265,22 @@ void FieldSolver::add_moved_charges(const Beads& b) {
   if (far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
   const double* __restrict q = b.charge.data();
-  double* __restrict held_far = far_.held_q.data();
-  double* __restrict held_near = split_ ? near_.held_q.data() : held_far;
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += std::fabs(q[i]);
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
   moved_threshold_ = threshold;
-  for (std::size_t j = 0; j < n; ++j) {
-    const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
-    const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
-    if (biggest > 0 && biggest >= threshold) {
-      add_moved_charge(b, j, dq_far, dq_near);
-      held_far[j] = held_near[j] = q[j];
-    }
+  for (std::size_t j = 0; j < n; ++j) add_if_moved(b, j, threshold);
+}
+
+void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold) {
+  const double* q = b.charge.data();
+  double* held_far = far_.held_q.data();
+  double* held_near = split_ ? near_.held_q.data() : held_far;
+  const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
+  const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
+  if (biggest > 0 && biggest >= threshold) {
+    add_moved_charge(b, j, dq_far, dq_near);
+    held_far[j] = held_near[j] = q[j];
   }
 }
 
@@ -336,28 +339,14 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   else if (split_ && near_.due(b, step)) refresh_near(b, step);
   else refreshed = total_base_x_.size() != n;
   if (refreshed) combine(step);
-  const double steps = double(step - total_since_);
-  extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), ex.data());
-  extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), ey.data());
-  extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), ez.data());
+  extrapolate_all(step);
 }
 
 void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count) {
   const std::size_t n = b.size();
   if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
-  const double* q = b.charge.data();
-  double* held_far = far_.held_q.data();
-  double* held_near = split_ ? near_.held_q.data() : held_far;
-  for (int c = 0; c < count; ++c) {
-    const int j = which[c];
-    const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
-    const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
-    if (biggest > 0 && biggest >= moved_threshold_) {
-      add_moved_charge(b, static_cast<std::size_t>(j), dq_far, dq_near);
-      held_far[j] = held_near[j] = q[j];
-    }
-  }
+  for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_);
 }
 
 void FieldSolver::extrapolate_all(std::uint64_t step) {

@@ -112,6 +112,8 @@ class FieldSolver {
   void refresh_near(const Beads& beads, std::uint64_t step);
   void add_moved_charges(const Beads& beads);
   void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near);
+  // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
+  void add_if_moved(const Beads& beads, std::size_t j, double threshold);
   void load_single(const Beads& beads);
   HelperThread* helper() const { return settings_.threads > 1 ? helper_.get() : nullptr; }
   void combine(std::uint64_t step);

@@ -73,14 +73,15 @@ std::optional<StepFault> deep_overlap(const DemSystem& s, const StepLimits& limi
 }  // namespace
 
 std::optional<StepFault> check_state(const DemSystem& s, const StepLimits& limits) {
-  const Box& box0 = s.box();
+  const Box& box = s.box();
   const std::vector<double>& radius = s.radii();  // (not the beads: the block stepper's view stays as it is)
-  const double margin0 = limits.escape_margin > 0 ? limits.escape_margin : 2 * (radius.empty() ? 0.0 : radius[0]);
-  const double plate0 = s.plate().displacement;
-  if (const DriftSurvey* survey = s.drift_survey()) {
-    // the drift's survey found nothing: done without reading a bead
-    const double reach = box0.radius + margin0, floor = plate0 - margin0;
-    const double top = box0.lid_enabled ? plate0 + box0.lid_height + margin0 : limits.ceiling;
+  const double plate = s.plate().displacement;
+  const double margin = limits.escape_margin > 0 ? limits.escape_margin : 2 * (radius.empty() ? 0.0 : radius[0]);
+  const double reach = box.radius + margin;
+  const double floor = plate - margin;
+  const double top = box.lid_enabled ? plate + box.lid_height + margin : limits.ceiling;
+  const DriftSurvey* survey = s.drift_survey();
+  if (survey) {  // the drift's survey found nothing: done without reading a bead
     const double outside =
         std::max(survey->r2_max - reach * reach, std::max(floor - survey->z_min, survey->z_max - top));
     if (std::isfinite(survey->finite_sum) && outside <= 0) return deep_overlap(s, limits);
@@ -94,17 +95,11 @@ std::optional<StepFault> check_state(const DemSystem& s, const StepLimits& limit
   const double* __restrict vy = b.vy.data();
   const double* __restrict vz = b.vz.data();
   const double* __restrict q = b.charge.data();
-  const Box& box = s.box();
-  const double plate = s.plate().displacement;
-  const double margin = limits.escape_margin > 0 ? limits.escape_margin : 2 * (n ? b.radius[0] : 0.0);
-  const double reach = box.radius + margin;
-  const double floor = plate - margin;
-  const double top = box.lid_enabled ? plate + box.lid_height + margin : limits.ceiling;
   // the drift of the last step surveyed the beads as it moved them: when that survey finds nothing, the
   // positions and velocities are sound and the beads inside, at no cost of its own; else (or with no
   // survey of this state) one pass over the beads, branch-free
   double sum = 0, outside = -1;
-  if (const DriftSurvey* survey = s.drift_survey()) {
+  if (survey) {
     sum = survey->finite_sum;
     outside = std::max(survey->r2_max - reach * reach, std::max(floor - survey->z_min, survey->z_max - top));
   } else {
