@@ -15,6 +15,9 @@ if(TRIBO_NATIVE)
 endif()
 # sqrt without errno: the library never reads errno, and the errno branch keeps sqrt out of SIMD loops
 add_compile_options(-fno-math-errno -Wall -Wextra -Wno-unused-parameter)
+# calls within the core's shared library bind inside it (no PLT): the contact loops call their helpers
+# at every contact of every step, and this lets the compiler inline them
+add_compile_options(-fno-semantic-interposition)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs geometry_msgs sensor_msgs visualization_msgs rosgraph_msgs std_srvs tf2_ros

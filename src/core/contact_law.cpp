@@ -45,4 +45,44 @@ double damping_for_restitution(double restitution) {
   return alpha;
 }
 
+
+void ContactBatch::reserve(std::size_t n) {
+  for (std::vector<double>* v : {&overlap, &nx, &ny, &nz, &vx, &vy, &vz, &radius_eff, &mass_eff, &xi_x, &xi_y, &xi_z,
+                                 &fx, &fy, &fz, &tangential_x, &tangential_y, &tangential_z, &normal_force})
+    if (v->size() < n) v->resize(n);
+}
+
+namespace {
+
+// ContactBatch::solve's loop, on plain pointers (on the members, GCC 12 would not vectorise it)
+void solve_lanes(int count, const ContactConstants& constants, double dt, const double* __restrict d,
+                 const double* __restrict ux, const double* __restrict uy, const double* __restrict uz,
+                 const double* __restrict rvx, const double* __restrict rvy, const double* __restrict rvz,
+                 const double* __restrict r, const double* __restrict m, double* __restrict sx,
+                 double* __restrict sy, double* __restrict sz, double* __restrict ox, double* __restrict oy,
+                 double* __restrict oz, double* __restrict tx, double* __restrict ty, double* __restrict tz,
+                 double* __restrict fn) {
+  // the constants and the spring as locals of each lane: the vectoriser takes neither through a reference
+  const double youngs = constants.youngs_eff, shear = constants.shear_eff, alpha = constants.damping_alpha,
+               friction = constants.friction;
+  for (int k = 0; k < count; ++k) {
+    const ContactConstants c{youngs, shear, alpha, friction};
+    double spring_x = sx[k], spring_y = sy[k], spring_z = sz[k];
+    const ContactForce f = hertz_mindlin(d[k], ux[k], uy[k], uz[k], rvx[k], rvy[k], rvz[k], r[k], m[k], c, dt,
+                                         spring_x, spring_y, spring_z);
+    sx[k] = spring_x; sy[k] = spring_y; sz[k] = spring_z;
+    ox[k] = f.fx; oy[k] = f.fy; oz[k] = f.fz;
+    tx[k] = f.tangential_x; ty[k] = f.tangential_y; tz[k] = f.tangential_z;
+    fn[k] = f.normal_force;
+  }
+}
+
+}  // namespace
+
+void ContactBatch::solve(const ContactConstants& constants, double dt) {
+  solve_lanes(size, constants, dt, overlap.data(), nx.data(), ny.data(), nz.data(), vx.data(), vy.data(), vz.data(),
+              radius_eff.data(), mass_eff.data(), xi_x.data(), xi_y.data(), xi_z.data(), fx.data(), fy.data(),
+              fz.data(), tangential_x.data(), tangential_y.data(), tangential_z.data(), normal_force.data());
+}
+
 }  // namespace tribo

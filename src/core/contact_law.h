@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
 
 #include "core/contact.h"
 
@@ -69,6 +70,8 @@ struct ContactForce {
 // (vx, vy, vz) is the velocity of i's contact point relative to j's:
 // v_i − v_j + (R_i ω_i + R_j ω_j) × n̂. xi is the tangential spring history, updated in place:
 // rotated into the current tangent plane, advanced by v_t dt, rescaled on Coulomb slip.
+// Written without branches (each choice a select, each square root and division of a safe operand) so
+// that ContactBatch runs it in SIMD lanes; each select keeps a value as the branch did, bit for bit.
 inline ContactForce hertz_mindlin(double overlap, double nx, double ny, double nz, double vx,
                                   double vy, double vz, double radius_eff, double mass_eff,
                                   const ContactConstants& c, double dt, double& xi_x, double& xi_y,
@@ -81,7 +84,7 @@ inline ContactForce hertz_mindlin(double overlap, double nx, double ny, double n
   // normal component: approach speed is positive while the bodies close in
   const double approach_speed = vx * nx + vy * ny + vz * nz;
   double normal_force = normal_stiffness * overlap + damping * approach_speed;
-  if (normal_force < 0) normal_force = 0;  // no attraction
+  normal_force = normal_force < 0 ? 0.0 : normal_force;  // no attraction
 
   // tangential slip velocity
   const double vtx = vx - approach_speed * nx;
@@ -91,38 +94,37 @@ inline ContactForce hertz_mindlin(double overlap, double nx, double ny, double n
   // rotate the spring into the current tangent plane, keeping its length
   const double xi_norm2_old = xi_x * xi_x + xi_y * xi_y + xi_z * xi_z;
   const double xi_n = xi_x * nx + xi_y * ny + xi_z * nz;
-  xi_x -= xi_n * nx;
-  xi_y -= xi_n * ny;
-  xi_z -= xi_n * nz;
-  const double xi_norm2_new = xi_x * xi_x + xi_y * xi_y + xi_z * xi_z;
-  if (xi_norm2_new > 0) {
-    const double scale = std::sqrt(xi_norm2_old / xi_norm2_new);
-    xi_x *= scale;
-    xi_y *= scale;
-    xi_z *= scale;
-  }
-  xi_x += vtx * dt;
-  xi_y += vty * dt;
-  xi_z += vtz * dt;
+  double sx = xi_x - xi_n * nx;
+  double sy = xi_y - xi_n * ny;
+  double sz = xi_z - xi_n * nz;
+  const double xi_norm2_new = sx * sx + sy * sy + sz * sz;
+  const bool rescale = xi_norm2_new > 0;
+  const double length_scale = std::sqrt(xi_norm2_old / (rescale ? xi_norm2_new : 1.0));
+  // (selects of the products, not products of a selected scale: the contraction into FMAs stays the same)
+  sx = rescale ? sx * length_scale : sx;
+  sy = rescale ? sy * length_scale : sy;
+  sz = rescale ? sz * length_scale : sz;
+  sx += vtx * dt;
+  sy += vty * dt;
+  sz += vtz * dt;
 
   const double tangential_stiffness = 8.0 * c.shear_eff * contact_radius;  // k_t, N/m
-  double ftx = -tangential_stiffness * xi_x - damping * vtx;
-  double fty = -tangential_stiffness * xi_y - damping * vty;
-  double ftz = -tangential_stiffness * xi_z - damping * vtz;
+  double ftx = -tangential_stiffness * sx - damping * vtx;
+  double fty = -tangential_stiffness * sy - damping * vty;
+  double ftz = -tangential_stiffness * sz - damping * vtz;
   const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
   const double coulomb_limit = c.friction * normal_force;
-  if (ft2 > coulomb_limit * coulomb_limit) {
-    // Coulomb slip: cap the force and shorten the spring to match it
-    const double scale = ft2 > 0 ? coulomb_limit / std::sqrt(ft2) : 0.0;
-    ftx *= scale;
-    fty *= scale;
-    ftz *= scale;
-    if (tangential_stiffness > 0) {
-      xi_x = -(ftx + damping * vtx) / tangential_stiffness;
-      xi_y = -(fty + damping * vty) / tangential_stiffness;
-      xi_z = -(ftz + damping * vtz) / tangential_stiffness;
-    }
-  }
+  // Coulomb slip: cap the force and shorten the spring to match it
+  const bool slip = ft2 > coulomb_limit * coulomb_limit;
+  const double cap = ft2 > 0 ? coulomb_limit / std::sqrt(ft2 > 0 ? ft2 : 1.0) : 0.0;
+  ftx = slip ? ftx * cap : ftx;
+  fty = slip ? fty * cap : fty;
+  ftz = slip ? ftz * cap : ftz;
+  const bool shorten = slip && tangential_stiffness > 0;
+  const double stiffness = shorten ? tangential_stiffness : 1.0;
+  xi_x = shorten ? -(ftx + damping * vtx) / stiffness : sx;
+  xi_y = shorten ? -(fty + damping * vty) / stiffness : sy;
+  xi_z = shorten ? -(ftz + damping * vtz) / stiffness : sz;
 
   out.normal_force = normal_force;
   out.tangential_x = ftx;
@@ -140,5 +142,39 @@ inline ContactForce hertz_mindlin(const Contact& c, const ContactConstants& cons
   return hertz_mindlin(c.overlap, c.nx, c.ny, c.nz, c.rvx, c.rvy, c.rvz, c.radius_eff, c.mass_eff, constants, dt,
                        xi_x, xi_y, xi_z);
 }
+
+
+// Many contacts of one material pair in one step, the law above in SIMD lanes: the contacts' geometry
+// and spring in, their forces and new spring out, one array a quantity. The charged bed keeps ~80 beads
+// pressed on the side wall at every step, and one contact at a time the law is a chain of square roots
+// and divisions, each waiting for the one before (45 ns a contact, perf); side by side they overlap.
+struct ContactBatch {
+  // in: δ (m), n̂, relative velocity of the contact point (m/s), R_eff (m), m_eff (kg), spring (m)
+  std::vector<double> overlap, nx, ny, nz, vx, vy, vz, radius_eff, mass_eff, xi_x, xi_y, xi_z;
+  // out: the total force on body i and its tangential part (N), F_n (N); the spring, in place
+  std::vector<double> fx, fy, fz, tangential_x, tangential_y, tangential_z, normal_force;
+  int size = 0;
+
+  void reserve(std::size_t n);  // room for n contacts (the step then allocates nothing)
+  std::size_t capacity() const { return overlap.size(); }
+  // appends a contact with its spring; its index
+  int add(const Contact& c, double spring_x, double spring_y, double spring_z) {
+    const int k = size++;
+    overlap[k] = c.overlap; nx[k] = c.nx; ny[k] = c.ny; nz[k] = c.nz;
+    vx[k] = c.rvx; vy[k] = c.rvy; vz[k] = c.rvz;
+    radius_eff[k] = c.radius_eff; mass_eff[k] = c.mass_eff;
+    xi_x[k] = spring_x; xi_y[k] = spring_y; xi_z[k] = spring_z;
+    return k;
+  }
+  // hertz_mindlin of every contact added: the forces and the updated springs
+  void solve(const ContactConstants& constants, double dt);
+  ContactForce force(int k) const {
+    ContactForce f;
+    f.fx = fx[k]; f.fy = fy[k]; f.fz = fz[k];
+    f.tangential_x = tangential_x[k]; f.tangential_y = tangential_y[k]; f.tangential_z = tangential_z[k];
+    f.normal_force = normal_force[k];
+    return f;
+  }
+};
 
 }  // namespace tribo

@@ -241,7 +241,15 @@ void DemSystem::wall_contacts(const int* which, int count) {
   const double* rad = beads_.radius.data();
   const double zp = plate_.displacement, vp = plate_.velocity;
   const double lid_z = zp + box_.lid_height;
+  if (wall_batch_.capacity() < kWallCount * beads_.size()) {  // once: the step then allocates nothing
+    wall_batch_.reserve(kWallCount * beads_.size());
+    wall_batch_contacts_.resize(kWallCount * beads_.size());
+    wall_batch_slots_.resize(kWallCount * beads_.size());
+  }
+  wall_batch_.size = 0;
 
+  // pass 1: each bead's walls, the touching ones into the batch (bead by bead, wall by wall, so that
+  // pass 3 takes them in the order of one bead's walls after the other's)
   const double* area_plate = wall_slots_.contact_area[kPlate].data();
   const double* area_side = wall_slots_.contact_area[kSideWall].data();
   const double* area_lid = wall_slots_.contact_area[kLid].data();
@@ -275,21 +283,35 @@ void DemSystem::wall_contacts(const int* which, int count) {
 
     for (int w = 0; w < kWallCount; ++w) {
       double& area = wall_slots_.contact_area[w][i];
-      double &xi_x = wall_slots_.xi_x[w][i], &xi_y = wall_slots_.xi_y[w][i], &xi_z = wall_slots_.xi_z[w][i];
       if (overlap[w] <= 0) {  // apart: an episode that ended forgets its spring
-        if (area != 0) xi_x = xi_y = xi_z = area = 0;
+        if (area != 0) wall_slots_.xi_x[w][i] = wall_slots_.xi_y[w][i] = wall_slots_.xi_z[w][i] = area = 0;
         continue;
       }
       // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
       const double wall_radius = w == kSideWall ? box_.side_contact_radius : 0.0;
-      const Contact contact = wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius);
-      const double fraction = overlap[w] / (2 * ri);
-      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
-      const ContactForce f = hertz_mindlin(contact, bead_wall_, dt_, xi_x, xi_y, xi_z);
-      const double area_growth = exchange_.record_contact(contact, area, wall_contact_type(w));
-      if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);
-      add_wall_force(i, contact, f);
+      const int k = wall_batch_.size;
+      Contact& contact = wall_batch_contacts_[k];
+      contact = wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius);
+      wall_batch_.add(contact, wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
+      wall_batch_slots_[k] = i * kWallCount + w;
     }
+  }
+
+  // pass 2: the contact law of all of them at once
+  wall_batch_.solve(bead_wall_, dt_);
+
+  // pass 3: in that order, the spring back, the exchange, the count and the force
+  for (int k = 0; k < wall_batch_.size; ++k) {
+    const int i = wall_batch_slots_[k] / kWallCount, w = wall_batch_slots_[k] % kWallCount;
+    const Contact& contact = wall_batch_contacts_[k];
+    wall_slots_.xi_x[w][i] = wall_batch_.xi_x[k];
+    wall_slots_.xi_y[w][i] = wall_batch_.xi_y[k];
+    wall_slots_.xi_z[w][i] = wall_batch_.xi_z[k];
+    const double fraction = contact.overlap / (2 * rad[i]);
+    if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
+    const double area_growth = exchange_.record_contact(contact, wall_slots_.contact_area[w][i], wall_contact_type(w));
+    if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);
+    add_wall_force(i, contact, wall_batch_.force(k));
   }
 }
 

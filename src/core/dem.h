@@ -194,6 +194,10 @@ class DemSystem {
   double max_radius_;    // m, sets the neighbour cut-off
   bool lists_current_ = false;
   std::vector<int> candidates_;  // pair slots that touch, found per step (reused, grows only)
+  // the wall contacts of a step, solved as one batch: each one's Contact and its bead × kWallCount + wall
+  ContactBatch wall_batch_;
+  std::vector<Contact> wall_batch_contacts_;
+  std::vector<int> wall_batch_slots_;
   bool charging_ = false;
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters

@@ -167,6 +167,63 @@ TEST(TangentialForceTest, NeverExceedsCoulombLimit) {
   EXPECT_GT(slipping, 0) << "the histories never reached Coulomb slip: the test would not see a broken cap";
 }
 
+TEST(ContactBatchTest, GivesTheScalarLawsForcesAndSprings) {
+  // the wall loop solves its contacts as one ContactBatch: the same histories as above, 13 contacts at a
+  // time (not a multiple of the SIMD width), loading and unloading, sticking and slipping, and contacts
+  // without a spring yet; every force and spring as the scalar law gives it (to rounding: FMAs may
+  // contract differently in the lanes)
+  Material glass{4.62e10, 0.24, 2500, 4.4};
+  ContactConstants cc = make_contact_constants(glass, glass, {0.17, 0.91});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  constexpr int kContacts = 13;
+  ContactBatch batch;
+  batch.reserve(kContacts);
+  double scalar_xi[kContacts][3] = {}, batch_xi[kContacts][3] = {}, overlap[kContacts];
+  for (double& d : overlap) d = 1e-7;
+  int slipping = 0, sticking = 0;
+  auto near = [](double a, double b, double scale) { return std::abs(a - b) <= 1e-12 * scale; };
+  for (int step = 0; step < 2000; ++step) {
+    batch.size = 0;
+    ContactForce expected[kContacts];
+    for (int k = 0; k < kContacts; ++k) {
+      overlap[k] = std::max(1e-9, overlap[k] + 2e-8 * u(rng));
+      Contact c;
+      c.overlap = overlap[k];
+      double nx = u(rng) * 0.05, ny = u(rng) * 0.05, nz = 1;
+      const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+      c.nx = nx / norm; c.ny = ny / norm; c.nz = nz / norm;
+      const double slide = k % 2 ? 0.5 : 0.005;  // half of them slip, half mostly stick
+      c.rvx = slide * u(rng); c.rvy = slide * u(rng); c.rvz = 0.05 * u(rng);
+      c.radius_eff = 5e-4; c.mass_eff = 5.2e-6;
+      if (step % 97 == k) scalar_xi[k][0] = scalar_xi[k][1] = scalar_xi[k][2] = 0;  // a new episode
+      if (step % 97 == k) batch_xi[k][0] = batch_xi[k][1] = batch_xi[k][2] = 0;
+      batch.add(c, batch_xi[k][0], batch_xi[k][1], batch_xi[k][2]);
+      expected[k] = hertz_mindlin(c, cc, 1e-6, scalar_xi[k][0], scalar_xi[k][1], scalar_xi[k][2]);
+      const double ft = std::hypot(expected[k].tangential_x, expected[k].tangential_y, expected[k].tangential_z);
+      (ft > 0.999 * cc.friction * expected[k].normal_force ? slipping : sticking) += 1;
+    }
+    batch.solve(cc, 1e-6);
+    for (int k = 0; k < kContacts; ++k) {
+      const ContactForce f = batch.force(k), &e = expected[k];
+      const double force = std::hypot(e.fx, e.fy, e.fz) + 1e-300;
+      ASSERT_TRUE(near(f.fx, e.fx, force) && near(f.fy, e.fy, force) && near(f.fz, e.fz, force) &&
+                  near(f.tangential_x, e.tangential_x, force) && near(f.tangential_y, e.tangential_y, force) &&
+                  near(f.tangential_z, e.tangential_z, force) && near(f.normal_force, e.normal_force, force))
+          << "step " << step << " contact " << k << ": force (" << f.fx << ", " << f.fy << ", " << f.fz
+          << ") against the scalar law's (" << e.fx << ", " << e.fy << ", " << e.fz << ")";
+      const double spring = std::hypot(scalar_xi[k][0], scalar_xi[k][1], scalar_xi[k][2]) + 1e-300;
+      const double got[3] = {batch.xi_x[k], batch.xi_y[k], batch.xi_z[k]};
+      for (int a = 0; a < 3; ++a) {
+        ASSERT_TRUE(near(got[a], scalar_xi[k][a], spring)) << "step " << step << " contact " << k << " spring axis " << a;
+        batch_xi[k][a] = scalar_xi[k][a] = got[a];  // both go on from the same spring
+      }
+    }
+  }
+  EXPECT_GT(slipping, 1000) << "the histories should slip";
+  EXPECT_GT(sticking, 1000) << "the histories should stick";
+}
+
 TEST(FrictionTest, SlidingBeadDeceleratesAtMuGThenRollsAtFiveSeventhsSpeed) {
   RigConfig c = quiet_rig();
   c.time_step = 2e-7;  // a resting contact with the soft plate: resolve it well
