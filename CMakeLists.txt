@@ -183,6 +183,12 @@ if(TRIBO_TESTS)
            --ours-set integration.stepper=block)
   set_tests_properties(peer_collisions_block PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
+  # the two steppers on those collisions, from one pre-contact state (the fixed path's a few steps before
+  # the first contact): outcomes within 1e-12 of the impact speed
+  add_test(NAME stepper_collisions COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py
+           --steppers)
+  set_tests_properties(stepper_collisions PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   # the study's tools (test/tools/*_test.py, Python unittest in the devel space): one ctest case per class
   set(TRIBO_STUDY_TESTS
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest

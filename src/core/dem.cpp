@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace tribo {
 
@@ -130,6 +132,13 @@ void DemSystem::step() {
     step_block();
   else
     step_fixed();
+}
+
+void DemSystem::set_block_steps(int block_steps) {
+  if (block_steps < 0 || (block_steps & (block_steps - 1)) != 0)
+    throw std::invalid_argument("block steps: " + std::to_string(block_steps) + "; allowed: 0 or a power of two");
+  end_flights();
+  block_steps_ = block_steps;
 }
 
 void DemSystem::step_fixed() {

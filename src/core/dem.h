@@ -86,6 +86,10 @@ class DemSystem {
   void run(std::uint64_t steps) {
     for (std::uint64_t s = 0; s < steps; ++s) step();
   }
+  // From the next step on, the fixed stepper (block_steps 0) or the block stepper with flights of up to
+  // `block_steps` steps (a power of two): the same state goes on on the other path (tribo_collide
+  // --fixed-until compares the two from one pre-contact state).
+  void set_block_steps(int block_steps);
 
   // The beads at the current step. The block stepper keeps beads in flight elsewhere and writes them
   // here on demand: the const view brings them to now; the mutable one also ends the flights, since the

@@ -27,6 +27,8 @@ const char* kUsage =
     "                Velocities: id vx vy vz wx wy wz), rig frame, SI units\n"
     "  --steps N     steps of integration.time_step to run (the drive is the configuration's shaker)\n"
     "  --every K     print every K steps as well as at the end (default: the end only)\n"
+    "  --fixed-until S  the first S steps on the fixed stepper, the rest on the configured one (the two\n"
+    "                steppers compared from one state: the fixed path's after S steps)\n"
     "  --constants   print the contact constants the configuration gives (E_eff, G_eff, alpha, mu) and exit\n";
 
 void print_constants(const char* pair, const tribo::ContactConstants& c) {
@@ -39,7 +41,7 @@ void print_constants(const char* pair, const tribo::ContactConstants& c) {
 int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml", data_file;
   std::vector<tribo::Override> overrides;
-  long steps = -1, every = 0;
+  long steps = -1, every = 0, fixed_until = 0;
   bool constants = false;
   tribo::cli::Args args(argc, argv, "tribo_collide", kUsage);
   while (args.next()) {
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     else if (arg == "--config") rig_file = args.value();
     else if (arg == "--steps") steps = std::atol(args.value().c_str());
     else if (arg == "--every") every = std::atol(args.value().c_str());
+    else if (arg == "--fixed-until") fixed_until = std::atol(args.value().c_str());
     else if (arg == "--set") overrides.push_back(args.override_value());
     else args.refuse("unknown option " + arg);
   }
@@ -66,8 +69,9 @@ int main(int argc, char** argv) {
     print_constants("bead_box", system.bead_wall());
     return 0;
   }
-  if (data_file.empty() || steps < 0 || every < 0) {
-    std::fprintf(stderr, "tribo_collide: --data and --steps (>= 0) are required; --every must be >= 0\n%s", kUsage);
+  if (data_file.empty() || steps < 0 || every < 0 || fixed_until < 0) {
+    std::fprintf(stderr, "tribo_collide: --data and --steps (>= 0) are required; --every and --fixed-until must be "
+                 ">= 0\n%s", kUsage);
     return 2;
   }
   std::vector<tribo::DataFileBead> start;
@@ -96,7 +100,10 @@ int main(int argc, char** argv) {
     beads.wx[i] = start[i].wx; beads.wy[i] = start[i].wy; beads.wz[i] = start[i].wz;
   }
   if (config.drive.enabled) system.apply_drive(config.drive);
+  const int configured_block_steps = config.stepper == tribo::RigConfig::Stepper::block ? config.block_steps : 0;
+  if (fixed_until > 0) system.set_block_steps(0);
   for (long step = 0;; ++step) {
+    if (fixed_until > 0 && step == fixed_until) system.set_block_steps(configured_block_steps);
     if ((every > 0 && step % every == 0) || step == steps) {
       const tribo::Beads& beads = std::as_const(system).beads();  // of now: fetched after the steps
       for (std::size_t i = 0; i < beads.size(); ++i)

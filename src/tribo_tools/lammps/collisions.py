@@ -6,7 +6,9 @@ static walls or on the shaken box, or a bead resting on the shaken plate. The di
 largest |v_LAMMPS - v_ours| and R |w_LAMMPS - w_ours| over the beads, relative to the scenario's
 impact speed. With the model-matched peer input (peer.py; the default) the two codes compute the same
 law, and every difference must stay under --tolerance (1e-3). With --peer reference the shipped input
-is run as it is, to show how far its law is from docs/model.md's. Exits 1 if any scenario is over.
+is run as it is, to show how far its law is from docs/model.md's. With --steppers, LAMMPS is not run:
+each scenario runs on our fixed stepper and on the block stepper from the same state, and the two must
+agree to --tolerance (default 1e-12 there). Exits 1 if any scenario is over.
 """
 import argparse
 import math
@@ -103,14 +105,35 @@ def lammps_final(work, rig, world, peer_text, states, steps, shaken, gravity):
     return [[*row[1:3], row[3] - shift, *row[4:]] for row in final.rows]  # without the atom id
 
 
-def ours_final(work, rig, world, states, steps, shaken, gravity, sets):
-    """The beads' final (x, y, z, vx, vy, vz, wx, wy, wz) in our core (tribo_collide), in `world`."""
+def ours_states(work, rig, world, states, steps, shaken, gravity, sets, extra=()):
+    """{step: the beads' (x, y, z, vx, vy, vz, wx, wy, wz)} printed by our core (tribo_collide), in `world`"""
     data = os.path.join(work, "ours.data")
     write_data(data, scenario_beads(rig, states, 0.0))
     cmd = command("tribo_collide", rig, "--data", data, "--steps", str(steps),
-                  *set_args(world.our_overrides(shaken=shaken, gravity=gravity)), *set_args(sets))
+                  *set_args(world.our_overrides(shaken=shaken, gravity=gravity)), *set_args(sets), *extra)
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return [[float(x) for x in line.split()[2:]] for line in out.splitlines()]
+    by_step = {}
+    for line in out.splitlines():
+        words = line.split()
+        by_step.setdefault(int(words[0]), []).append([float(x) for x in words[2:]])
+    return by_step
+
+
+def ours_final(work, rig, world, states, steps, shaken, gravity, sets, extra=()):
+    """The beads' final (x, y, z, vx, vy, vz, wx, wy, wz) in our core (tribo_collide), in `world`."""
+    return ours_states(work, rig, world, states, steps, shaken, gravity, sets, extra)[steps]
+
+
+def first_contact_step(by_step, gravity, time_step):
+    """The first step whose velocity change is not free flight (a contact's force), or None."""
+    steps = sorted(by_step)
+    for before, now in zip(steps, steps[1:]):
+        for a, b in zip(by_step[before], by_step[now]):
+            expected = (0.0, 0.0, -gravity * time_step)
+            if any(abs(b[3 + k] - a[3 + k] - expected[k]) > 1e-9 for k in range(3)) or any(
+                    b[6 + k] != a[6 + k] for k in range(3)):
+                return now
+    return None
 
 
 def main(argv=None):
@@ -118,10 +141,15 @@ def main(argv=None):
     ap.add_argument("--peer", choices=("model", "reference"), default="model",
                     help="LAMMPS with docs/model.md's law (tribo_tools.lammps.peer, default) or the reference "
                          "input as shipped")
-    ap.add_argument("--tolerance", type=float, default=1e-3, help="largest allowed relative difference")
+    ap.add_argument("--tolerance", type=float, default=None,
+                    help="largest allowed relative difference (default 1e-3 against LAMMPS, 1e-12 with --steppers)")
+    ap.add_argument("--steppers", action="store_true",
+                    help="compare our fixed stepper with the block stepper instead of LAMMPS with ours")
     ap.add_argument("--ours-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a rig.yaml override for our runs only (repeatable)")
     args = ap.parse_args(argv)
+    if args.tolerance is None:
+        args.tolerance = 1e-12 if args.steppers else 1e-3
     try:
         return compare(args)
     except UserError as error:
@@ -129,28 +157,62 @@ def main(argv=None):
         return 1
 
 
+def difference(rig, a, b):
+    """max |dv|, R |dw| over the beads of two final states, m/s"""
+    worst = 0.0
+    for p, q in zip(a, b):
+        dv = max(abs(p[k] - q[k]) for k in (3, 4, 5))
+        dw = rig.bead_radius * max(abs(p[k] - q[k]) for k in (6, 7, 8))
+        worst = max(worst, dv, dw)
+    return worst
+
+
 def compare(args):
     rig = RigValues()
     reference = peer.reference_input()
     world = peer.world(reference)
-    peer_text = peer.peer_input(args.peer, reference, rig)
-    print(f"peer input: {'the reference as shipped' if args.peer == 'reference' else 'model-matched (peer.py)'}; "
-          f"difference = max |dv|, R |dw| over the beads / impact speed; tolerance {args.tolerance:g}")
-    print("| scenario | impact speed (m/s) | difference | within |")
-    print("|---|---|---|---|")
+    if args.steppers:
+        print("our fixed stepper against the block stepper (integration.stepper), from the same state; "
+              f"difference = max |dv|, R |dw| over the beads / impact speed; tolerance {args.tolerance:g}")
+    else:
+        peer_text = peer.peer_input(args.peer, reference, rig)
+        print(f"peer input: {'the reference as shipped' if args.peer == 'reference' else 'model-matched (peer.py)'}; "
+              f"difference = max |dv|, R |dw| over the beads / impact speed; tolerance {args.tolerance:g}")
+    if args.steppers:
+        print("| scenario | impact speed (m/s) | block from step | difference | within | from the data file |")
+        print("|---|---|---|---|---|---|")
+    else:
+        print("| scenario | impact speed (m/s) | difference | within |")
+        print("|---|---|---|---|")
     ok = True
     with tempfile.TemporaryDirectory() as work:
         for name, states, steps, shaken, speed in scenarios(world, rig.bead_radius):
             gravity = shaken
-            lm = lammps_final(work, rig, world, peer_text, states, steps, shaken, gravity)
-            us = ours_final(work, rig, world, states, steps, shaken, gravity, args.ours_set)
-            worst = 0.0
-            for a, b in zip(lm, us):
-                dv = max(abs(a[k] - b[k]) for k in (3, 4, 5))
-                dw = rig.bead_radius * max(abs(a[k] - b[k]) for k in (6, 7, 8))
-                worst = max(worst, dv, dw)
-            rel = worst / speed
+            if args.steppers:
+                # the block stepper takes over from the fixed path's state a few steps before the contact: the
+                # same pre-contact state (from the data file, the flights' rounding differs: the fixed path
+                # accumulates it, ~1e-14 m over 12 000 steps, and a collision amplifies it)
+                path = ours_states(work, rig, world, states, steps, shaken, gravity,
+                                   args.ours_set + ["integration.stepper=fixed"], ["--every", "1"])
+                contact = first_contact_step(path, world.gravity if gravity else 0.0, world.time_step)
+                if contact is None:
+                    raise UserError(f"{name}: no contact in {steps} steps")
+                takeover = max(0, contact - 5)
+                first = path[steps]
+                second = ours_final(work, rig, world, states, steps, shaken, gravity,
+                                    args.ours_set + ["integration.stepper=block"], ["--fixed-until", str(takeover)])
+                from_file = ours_final(work, rig, world, states, steps, shaken, gravity,
+                                       args.ours_set + ["integration.stepper=block"])
+                rel_file = difference(rig, first, from_file) / speed
+            else:
+                first = lammps_final(work, rig, world, peer_text, states, steps, shaken, gravity)
+                second = ours_final(work, rig, world, states, steps, shaken, gravity, args.ours_set)
+            rel = difference(rig, first, second) / speed
             within = rel <= args.tolerance
             ok &= within
-            print(f"| {name} | {speed:g} | {rel:.1e} | {'yes' if within else 'NO'} |", flush=True)
+            if args.steppers:
+                print(f"| {name} | {speed:g} | {takeover} | {rel:.1e} | {'yes' if within else 'NO'} | {rel_file:.1e} |",
+                      flush=True)
+            else:
+                print(f"| {name} | {speed:g} | {rel:.1e} | {'yes' if within else 'NO'} |", flush=True)
     return 0 if ok else 1
