@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -281,9 +282,9 @@ void DemSystem::wall_contacts(const int* which, int count) {
     const double r2 = x[i] * x[i] + y[i] * y[i];
     const double reach = box_.radius - ri;
     if (r2 > reach * reach) {
-      const double r = std::sqrt(r2);
+      const double r = std::sqrt(r2), inv_r = 1.0 / r;
       overlap[kSideWall] = r + ri - box_.radius;
-      wnx[kSideWall] = x[i] / r; wny[kSideWall] = y[i] / r; wnz[kSideWall] = 0;
+      wnx[kSideWall] = x[i] * inv_r; wny[kSideWall] = y[i] * inv_r; wnz[kSideWall] = 0;
     } else {
       overlap[kSideWall] = -1;
     }
@@ -299,8 +300,9 @@ void DemSystem::wall_contacts(const int* which, int count) {
       // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
       const double wall_radius = w == kSideWall ? box_.side_contact_radius : 0.0;
       const int k = wall_batch_.size;
-      Contact& contact = wall_batch_contacts_[k];
-      contact = wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius);
+      // built in place (a copy of a stack temporary stalled on store forwarding: 19% of this loop, perf)
+      const Contact& contact = *::new (&wall_batch_contacts_[k])
+          Contact(wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius));
       wall_batch_.add(contact, wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
       wall_batch_slots_[k] = i * kWallCount + w;
     }
@@ -316,8 +318,11 @@ void DemSystem::wall_contacts(const int* which, int count) {
     wall_slots_.xi_x[w][i] = wall_batch_.xi_x[k];
     wall_slots_.xi_y[w][i] = wall_batch_.xi_y[k];
     wall_slots_.xi_z[w][i] = wall_batch_.xi_z[k];
-    const double fraction = contact.overlap / (2 * rad[i]);
-    if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
+    // the deepest so far without a division at every contact (a report, not the law)
+    if (contact.overlap > deepest_.overlap_fraction * (2 * rad[i])) {
+      const double fraction = contact.overlap / (2 * rad[i]);
+      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
+    }
     const double area_growth = exchange_.record_contact(contact, wall_slots_.contact_area[w][i], wall_contact_type(w));
     if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);
     add_wall_force(i, contact, wall_batch_.force(k));
