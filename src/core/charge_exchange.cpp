@@ -27,29 +27,6 @@ void ChargeExchange::at_pair(Beads& beads, const FieldSolver& field, const Plate
   q[j] -= dq;
 }
 
-void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height, const Contact& contact,
-                             int i, int wall, double area_growth) {
-  double* q = beads.charge.data();
-  double dq;
-  const ContactType type = wall_contact_type(wall);
-  if (area_growth > 0) {
-    dq = law_.transfer(area_growth, wall_potential_,
-                       field.normal_at_contact(beads, i, -1, contact, plate(plate_height)));
-    counters_.transferred[type] += dq;
-  } else if (area_growth < 0) {
-    dq = law_.relaxation(q[i], 0.0);  // a wall stands in the law as q_j = 0 (docs/model.md §5)
-    counters_.relaxed[type] += dq;
-  } else {
-    return;
-  }
-  q[i] += dq;
-  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
-  const double add = -dq - wall_charge_error_[wall];
-  const double total = wall_charge_[wall] + add;
-  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
-  wall_charge_[wall] = total;
-}
-
 void ChargeExchange::reset() {
   for (int w = 0; w < kWallCount; ++w) wall_charge_[w] = wall_charge_error_[w] = 0;
   counters_ = CollisionCounters();

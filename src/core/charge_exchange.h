@@ -51,7 +51,8 @@ class ChargeExchange {
   // Transfer while S grows, relaxation while it shrinks, between beads i and j.
   void at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate, const Contact& contact, int i,
                int j, double area_growth);
-  // The same between bead i and a wall, the wall's account taking what the bead gains.
+  // The same between bead i and a wall, the wall's account taking what the bead gains. Inline: the charged
+  // beds keep ~80 wall contacts at every step.
   void at_wall(Beads& beads, const FieldSolver& field, double plate_height, const Contact& contact, int i, int wall,
                double area_growth);
 
@@ -75,5 +76,28 @@ class ChargeExchange {
   double wall_charge_error_[kWallCount] = {0, 0, 0};
   CollisionCounters counters_;
 };
+
+inline void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height,
+                                    const Contact& contact, int i, int wall, double area_growth) {
+  double* q = beads.charge.data();
+  double dq;
+  const ContactType type = wall_contact_type(wall);
+  if (area_growth > 0) {
+    dq = law_.transfer(area_growth, wall_potential_,
+                       field.normal_at_wall_contact(beads, i, contact, plate(plate_height)));
+    counters_.transferred[type] += dq;
+  } else if (area_growth < 0) {
+    dq = law_.relaxation(q[i], 0.0);  // a wall stands in the law as q_j = 0 (docs/model.md §5)
+    counters_.relaxed[type] += dq;
+  } else {
+    return;
+  }
+  q[i] += dq;
+  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
+  const double add = -dq - wall_charge_error_[wall];
+  const double total = wall_charge_[wall] + add;
+  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
+  wall_charge_[wall] = total;
+}
 
 }  // namespace tribo

@@ -9,6 +9,7 @@
 
 #include "core/applied_field.h"
 #include "core/beads.h"
+#include "core/charging.h"
 #include "core/contact.h"
 #include "core/direct_sum.h"
 #include "core/field_settings.h"
@@ -94,6 +95,14 @@ class FieldSolver {
   // (docs/model.md §5). Reference: the direct sum at c. Production: the others' field at x_i, from the
   // solver, stands for theirs at c, one radius away; the two bodies in contact, which dominate, are exact.
   double normal_at_contact(const Beads& beads, int i, int j, const Contact& contact, const PlateCharge& plate) const;
+  // the same at a wall contact (j = −1); inline for the production field without an applied field, the
+  // case of every step of a charged bed: E at the centre along n̂ plus i's own k q_i/|c − x_i|²
+  double normal_at_wall_contact(const Beads& beads, int i, const Contact& contact, const PlateCharge& plate) const {
+    if (settings_.reference || applied_.active()) return normal_at_contact(beads, i, -1, contact, plate);
+    const double to_i = contact.to_contact;
+    return ex[i] * contact.nx + ey[i] * contact.ny + ez[i] * contact.nz +
+           kCoulombConstant * beads.charge[i] / (to_i * to_i);
+  }
   // The applied fields at a point, V/m, added to e.
   void add_applied(double x, double y, double z, const PlateCharge& plate, double& ex, double& ey, double& ez) const {
     applied_.add(x, y, z, plate, ex, ey, ez);
