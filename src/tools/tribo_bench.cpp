@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   bool guards = false;
   std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
   std::string save_file;     // a checkpoint of the state at the end (scripts/bench's charged beds)
+  double progress_every = 0;  // s of wall time between progress lines on stderr during the warm-up (0: none)
   tribo::cli::Args args(argc, argv, "tribo_bench", "");
   while (args.next()) {
     const std::string& arg = args.option();
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
     else if (arg == "--settled") settled_file = v;
     else if (arg == "--save") save_file = v;
     else if (arg == "--field-error") field_snapshots = std::atoi(v.c_str());
+    else if (arg == "--progress") progress_every = std::atof(v.c_str());
     else if (arg == "--guards") {  // time the step with the step guards after each step, as the runner runs it
       if (v != "on" && v != "off") args.refuse("--guards " + v + ": allowed: on, off");
       guards = v == "on";
@@ -105,7 +107,27 @@ int main(int argc, char** argv) {
                              config.bead_material.density, config.box_radius + 1e-3, -0.005, 0.3);
   }
   const double dt = config.time_step;
-  system.run(static_cast<std::uint64_t>(warm / dt));
+  const std::uint64_t warm_steps = static_cast<std::uint64_t>(warm / dt);
+  if (progress_every > 0) {
+    // long warm-ups (scripts/bench's charged beds take up to an hour): a line every progress_every s of wall time
+    const auto begin = std::chrono::steady_clock::now();
+    auto last = begin;
+    const std::uint64_t chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / dt));
+    for (std::uint64_t done = 0; done < warm_steps;) {
+      const std::uint64_t n = std::min(chunk, warm_steps - done);
+      system.run(n);
+      done += n;
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last).count() >= progress_every || done == warm_steps) {
+        last = now;
+        const double wall = std::chrono::duration<double>(now - begin).count();
+        std::fprintf(stderr, "[tribo_bench] warm-up: %.1f of %.1f s of sim time in %.0f s of wall time, about %.0f min left\n",
+                     done * dt, warm_steps * dt, wall, wall / done * (warm_steps - done) / 60);
+      }
+    }
+  } else {
+    system.run(warm_steps);
+  }
   if (timed_reference) system.set_reference_field(true);
 
   const std::uint64_t steps = static_cast<std::uint64_t>(timed / dt);

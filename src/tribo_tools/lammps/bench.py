@@ -58,8 +58,11 @@ def charged_bed(rig, beads, box, settled):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     seconds = CHARGED_SECONDS[beads]
     log(f"charging the {beads}-bead bed for {seconds:.0f} s of sim time with K_r = 0, once (kept as {path})")
-    run_ours(rig, beads, seconds, 1e-3, box + CHARGED_SET + ["--set", "integration.stepper=block", "--settled",
-                                                              settled, "--save", path])
+    # its progress lines (stderr) go straight through: the 764-bead bed takes about an hour here
+    cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm", str(seconds), "--timed",
+                  "1e-3", *box, *CHARGED_SET, "--set", "integration.stepper=block", "--settled", settled, "--save",
+                  path, "--progress", "60")
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
 def box_radius(world, beads):
