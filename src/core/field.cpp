@@ -393,11 +393,7 @@ double FieldSolver::normal_at_contact(const Beads& b, int i, int j, const Contac
     const double to_j = contact.distance - to_i;  // j's field at c is −k q_j/to_j² along n̂
     return others + kCoulombConstant * (q[i] / (to_i * to_i) - q[j] / (to_j * to_j));
   }
-  if (j < 0) {
-    const double applied = applied_.active() ? applied_normal(b, i, contact, plate) : 0.0;
-    const double others = ex[i] * nx + ey[i] * ny + ez[i] * nz + applied;
-    return others + kCoulombConstant * q[i] / (to_i * to_i);
-  }
+  if (j < 0) return production_wall_normal(b, i, contact, applied_.active() ? applied_normal(b, i, contact, plate) : 0.0);
   // E at x_i holds j's −k q_j n̂/d² already: take it out, put j in at c, add i; one division for all
   // three (this runs for every loading contact at every step)
   const double dist = contact.distance, to_j = dist - to_i;

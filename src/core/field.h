@@ -99,9 +99,7 @@ class FieldSolver {
   // case of every step of a charged bed: E at the centre along n̂ plus i's own k q_i/|c − x_i|²
   double normal_at_wall_contact(const Beads& beads, int i, const Contact& contact, const PlateCharge& plate) const {
     if (settings_.reference || applied_.active()) return normal_at_contact(beads, i, -1, contact, plate);
-    const double to_i = contact.to_contact;
-    return ex[i] * contact.nx + ey[i] * contact.ny + ez[i] * contact.nz +
-           kCoulombConstant * beads.charge[i] / (to_i * to_i);
+    return production_wall_normal(beads, i, contact, 0.0);
   }
   // The applied fields at a point, V/m, added to e.
   void add_applied(double x, double y, double z, const PlateCharge& plate, double& ex, double& ey, double& ez) const {
@@ -118,6 +116,13 @@ class FieldSolver {
 
  private:
   void refresh_all(const Beads& beads, std::uint64_t step);
+  // the production field's E_c · n̂ at a wall contact, the applied fields' part given: the others' field at
+  // the centre along n̂, then i's own k q_i/|c − x_i|²
+  double production_wall_normal(const Beads& beads, int i, const Contact& contact, double applied) const {
+    const double to_i = contact.to_contact;
+    const double others = ex[i] * contact.nx + ey[i] * contact.ny + ez[i] * contact.nz + applied;
+    return others + kCoulombConstant * beads.charge[i] / (to_i * to_i);
+  }
   void refresh_near(const Beads& beads, std::uint64_t step);
   void add_moved_charges(const Beads& beads);
   void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near);
