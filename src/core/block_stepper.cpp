@@ -7,8 +7,10 @@
 // spring history, the charge exchange). Every other bead flies: its position and velocity are the
 // closed form from the interval's start, computed from the integer step count, never accumulated, under
 // gravity and the field at the interval's start moving on by the field's linear extrapolation in time
-// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. At the interval's end every bead is brought to
-// that step and the forces of all of them are computed as the fixed path would.
+// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. At the
+// interval's end every bead is brought to that step and the forces of all of them are computed as the
+// fixed path would. The interval also ends once the active beads have left the field's extrapolation by
+// its motion tolerance, where the fixed path would sum the field anew (docs/model.md §4's bound).
 //
 // "Could touch" is decided from bounds over the interval of τ seconds: a bead moves at most
 // reach = margin × (|v| τ + |a| τ²/2) + 2 µm from where it starts; the plate, side wall and lid move with the
@@ -301,16 +303,19 @@ void DemSystem::step_block() {
   plan_.active_bead_steps += static_cast<std::uint64_t>(na);
   plan_.bead_steps += b.size();
   plan_.view_stale = na < static_cast<int>(b.size());
-  if (steps_ >= plan_.end || left_reach) {
+  // §4: the field's extrapolation holds while the beads follow it; once the active beads have left it
+  // (an impact reverses a bead within a few steps), the fixed path would sum the field anew at this step,
+  // and so does the block stepper: the interval ends, and with it the flying beads' held field
+  const bool field_left = charging_ && field_.left_extrapolation(b, act, na, steps_);
+  if (steps_ >= plan_.end || left_reach || field_left) {
     // the interval ends: every bead to now, then the forces of all as the fixed path computes them (the
-    // field refreshed on the block grid), the second half kick for the active beads alone (a flying
-    // bead's closed-form velocity is already the whole step's)
+    // field updated as at every fixed step: summed anew when due), the second half kick for the active
+    // beads alone (a flying bead's closed-form velocity is already the whole step's)
     if (steps_ < plan_.end) ++plan_.early_ends;
+    if (field_left) ++plan_.field_ends;
     end_flights();
     neighbours_.update(b);
-    const bool on_grid = steps_ % static_cast<std::uint64_t>(block_steps_) == 0;
-    if (charging_ && !on_grid) field_.extrapolate_all(steps_);  // the field of now, for every bead
-    compute_forces(on_grid);
+    compute_forces();
     kick();
     return;
   }

@@ -305,7 +305,8 @@ void charging_keys(SchemaBuilder& k) {
   k.integer("field_refresh_interval", "30", 1, 10000, "steps",
             "steps between sums of the field (its near part in a split bed)", TRIBO_AT(charging.field.refresh_interval));
   k.real("field_motion_tolerance", "2.0e-7", within(0, 1e-3), "m",
-         "refresh early once the beads' RMS misfit against the field's extrapolation exceeds it (0: never)",
+         "refresh early once the beads' RMS misfit against the field's extrapolation exceeds it, the block "
+         "stepper's interval ending there (0: never)",
          TRIBO_AT(charging.field.motion_tolerance));
   k.real("field_charge_tolerance", "1.0e-4", within(0, 1), "",
          "a bead's charge change is added to the field exactly once above this × mean |q| (0: every change)",

@@ -70,6 +70,7 @@ struct FlightPlan {
   DriftSurvey flying_survey;             // the flying beads at `start`, for the step guards
   bool view_stale = false;               // the flying beads' entries in Beads are not at the current step
   std::uint64_t active_bead_steps = 0, bead_steps = 0, plans = 0, early_ends = 0;  // statistics
+  std::uint64_t field_ends = 0;  // the early ends because active beads left the field's extrapolation
 };
 
 class DemSystem {

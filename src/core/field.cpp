@@ -60,6 +60,21 @@ bool FieldLevel::due(const Beads& b, std::uint64_t step) const {
   return total > motion_tolerance * motion_tolerance * double(n);
 }
 
+bool FieldLevel::left_by(const Beads& b, const int* which, int count, std::uint64_t step) const {
+  const std::size_t n = b.size();
+  if (!have_one || at_x.size() != n || velocity_x.size() != n || motion_tolerance <= 0 || step <= last) return false;
+  const double steps = have_slope ? double(step - last) : 0.0;
+  double misfit2 = 0;
+  for (int c = 0; c < count; ++c) {
+    const int i = which[c];
+    const double dx = b.x[i] - (at_x[i] + steps * velocity_x[i]);
+    const double dy = b.y[i] - (at_y[i] + steps * velocity_y[i]);
+    const double dz = b.z[i] - (at_z[i] + steps * velocity_z[i]);
+    misfit2 += dx * dx + dy * dy + dz * dz;
+  }
+  return misfit2 > motion_tolerance * motion_tolerance * double(n);
+}
+
 void FieldLevel::begin(const Beads& b, std::uint64_t step) {
   const std::size_t n = b.size();
   const bool again = have_one && base_x.size() == n && at_x.size() == n && step > last;
@@ -356,6 +371,11 @@ void FieldSolver::extrapolate_all(std::uint64_t step) {
   extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), ex.data());
   extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), ey.data());
   extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), ez.data());
+}
+
+bool FieldSolver::left_extrapolation(const Beads& b, const int* which, int count, std::uint64_t step) const {
+  if (settings_.reference) return false;
+  return far_.left_by(b, which, count, step) || (split_ && near_.left_by(b, which, count, step));
 }
 
 void FieldSolver::extrapolate_some(const int* which, int count, std::uint64_t step) {

@@ -40,6 +40,9 @@ struct FieldLevel {
   // today's charges at the old positions) to the fresh one, so it is the motion's alone.
   void begin(const Beads& beads, std::uint64_t step);
   void finish(std::uint64_t step);
+  // whether the beads `which` alone have left the extrapolation by more than the motion tolerance, in
+  // due()'s RMS over all beads (the others counted as on it)
+  bool left_by(const Beads& beads, const int* which, int count, std::uint64_t step) const;
 };
 
 // The field the simulation uses. Reference mode: the direct sum every step. Production mode (multi-rate):
@@ -71,6 +74,10 @@ class FieldSolver {
   // E at step `step` for every bead by the same extrapolation (the block stepper at an interval's end
   // between two updates, and the field the block stepper's flights follow, for the error measure)
   void extrapolate_all(std::uint64_t step);
+  // Whether the beads `which` have left the field's extrapolation in time by its motion tolerance, so
+  // that update() would refresh at `step`: the block stepper's check of its active beads between its
+  // updates (its flying beads follow the extrapolation's parabola; an impact throws an active bead off it)
+  bool left_extrapolation(const Beads& beads, const int* which, int count, std::uint64_t step) const;
   // dE_i/dstep of the extrapolation, V/m per step (zero before the first slope; the reference path: zero)
   void slope_of(int i, double& sx, double& sy, double& sz) const {
     const bool have = !settings_.reference && static_cast<std::size_t>(i) < total_slope_x_.size();

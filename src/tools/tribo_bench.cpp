@@ -138,7 +138,8 @@ int main(int argc, char** argv) {
   const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
                       near_before = system.field().near_refreshes();
   const std::uint64_t fine_before = system.flight_plan().active_bead_steps,
-                      bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans;
+                      bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans,
+                      field_ends_before = system.flight_plan().field_ends;
   const auto start = std::chrono::steady_clock::now();
   if (guards) {
     tribo::GuardedStepper stepper(system, tribo::StepLimits());
@@ -167,6 +168,8 @@ int main(int argc, char** argv) {
   const double fine_share =
       bead_steps ? double(system.flight_plan().active_bead_steps - fine_before) / double(bead_steps) : 1.0;
   const double plans_per_step = double(system.flight_plan().plans - plans_before) / double(steps);
+  // the plans that ended because active beads left the field's extrapolation
+  const double field_ends_per_step = double(system.flight_plan().field_ends - field_ends_before) / double(steps);
   // the production field against the direct sum at the same instant (docs/model.md §4), worst snapshot. The
   // step computes the field before its charge exchange, so the direct sum takes the charges from before
   // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
@@ -212,13 +215,15 @@ int main(int argc, char** argv) {
               "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e, "
               "\"field_global_error\": %.3e, \"field_refreshes_per_step\": %.4f, "
               "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f, "
-              "\"stepper\": \"%s\", \"fine_share\": %.4f, \"plans_per_step\": %.4f}\n",
+              "\"stepper\": \"%s\", \"fine_share\": %.4f, \"plans_per_step\": %.4f, "
+              "\"field_plan_ends_per_step\": %.4f}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
               static_cast<unsigned long long>(system.neighbours().builds()),
               system.charging_enabled() ? "true" : "false", field_error, field_error_global, refreshes_per_step,
               moved_per_step, system.field().split() ? "true" : "false", near_per_step,
-              system.block_stepping() ? "block" : "fixed", fine_share, plans_per_step);
+              system.block_stepping() ? "block" : "fixed", fine_share, plans_per_step,
+              field_ends_per_step);
   return 0;
 }

@@ -120,6 +120,8 @@ double worst_field_error(DemSystem& s, int snapshots) {
     s.run(1012);
     charge_before = s.beads().charge;
     s.step();
+    // the block stepper's flights follow the field's extrapolation in time: measure that field
+    if (s.block_stepping()) s.field().extrapolate_all(s.step_count());
     Beads b = s.beads();
     b.charge = charge_before;
     ex.assign(b.size(), 0);
@@ -166,6 +168,19 @@ TEST(FieldTest, ProductionFieldMeetsTheErrorBoundWhileAFreshBedStartsCharging) {
     RecordProperty(std::string("fresh_field_rms_error_") + (s.field().split() ? "split" : "whole"),
                    std::to_string(worst));
   }
+}
+
+TEST(FieldTest, TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBedStartsCharging) {
+  // the same on the block stepper, whose flying beads follow the field's extrapolation between its
+  // updates: at the first impacts of the 8 g bed, where the whole bed lands on the plate at once, the
+  // active beads leave the extrapolation, and the interval ends for the field to be summed anew (without
+  // that check, 4.6e-3 here)
+  DemSystem s = testing::settled_charging_bed_8g(100000000, RigConfig::Stepper::block);
+  const double worst = worst_field_error(s, 80);
+  EXPECT_GT(s.bead_charge(), 0.0);
+  EXPECT_GT(s.flight_plan().field_ends, 0u);
+  EXPECT_LE(worst, 1e-3) << "block stepper: RMS relative error of E";
+  RecordProperty("fresh_field_rms_error_block", std::to_string(worst));
 }
 
 TEST(FieldTest, ProductionFieldLeavesTheChargeHistoryUnchanged) {
