@@ -312,7 +312,7 @@ void DemSystem::step_block() {
     // field updated as at every fixed step: summed anew when due), the second half kick for the active
     // beads alone (a flying bead's closed-form velocity is already the whole step's)
     if (steps_ < plan_.end) ++plan_.early_ends;
-    if (field_left) ++plan_.field_ends;
+    if (field_left && steps_ < plan_.end) ++plan_.field_ends;
     end_flights();
     neighbours_.update(b);
     compute_forces();

@@ -164,10 +164,10 @@ void DemSystem::step_fixed() {
        b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
 }
 
-void DemSystem::compute_forces(bool update_field) {
+void DemSystem::compute_forces() {
   deepest_ = DeepestContact();
   gravity_forces();                                              // §1
-  if (charging_ && update_field) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
+  if (charging_) field_.update(beads_, steps_);  // §4: the field of the charges before this step's exchange
   pair_contacts();                               // §2, and §5–6 at each contact
   wall_contacts();
   if (charging_) coulomb_forces();               // §4

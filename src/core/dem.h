@@ -177,7 +177,7 @@ class DemSystem {
   void end_flights();      // every bead to the current step, the plan ended
   void sync_view() const;  // the flying beads' entries in Beads to the current step
   void active_forces();    // the forces on the active beads, at a step inside a plan
-  void compute_forces(bool update_field = true);
+  void compute_forces();
   void gravity_forces();  // §1: F = m g, torques zero
   // §2 and §5–6 at every bead–bead contact, of all the list's slots or the `count` slots of `listed`
   void pair_contacts(const int* listed = nullptr, int count = 0);

@@ -63,7 +63,8 @@ bool FieldLevel::due(const Beads& b, std::uint64_t step) const {
 bool FieldLevel::left_by(const Beads& b, const int* which, int count, std::uint64_t step) const {
   const std::size_t n = b.size();
   if (!have_one || at_x.size() != n || velocity_x.size() != n || motion_tolerance <= 0 || step <= last) return false;
-  const double steps = have_slope ? double(step - last) : 0.0;
+  if (!have_slope) return true;
+  const double steps = double(step - last);
   double misfit2 = 0;
   for (int c = 0; c < count; ++c) {
     const int i = which[c];

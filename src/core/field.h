@@ -71,12 +71,14 @@ class FieldSolver {
   // adds it (against the threshold of the last update): the contact partners of an active bead see it at
   // once, as on the fixed path.
   void add_moved_charges_of(const Beads& beads, const int* which, int count);
-  // E at step `step` for every bead by the same extrapolation (the block stepper at an interval's end
-  // between two updates, and the field the block stepper's flights follow, for the error measure)
+  // E at step `step` for every bead by the same extrapolation (the field the block stepper's flights
+  // follow, for the error measures)
   void extrapolate_all(std::uint64_t step);
   // Whether the beads `which` have left the field's extrapolation in time by its motion tolerance, so
   // that update() would refresh at `step`: the block stepper's check of its active beads between its
-  // updates (its flying beads follow the extrapolation's parabola; an impact throws an active bead off it)
+  // updates (its flying beads stay near the extrapolation's straight lines; an impact throws an active
+  // bead off them). True while a level has no slope yet (one sum since a reset), which holds E still:
+  // the fixed path sums again within a few steps.
   bool left_extrapolation(const Beads& beads, const int* which, int count, std::uint64_t step) const;
   // dE_i/dstep of the extrapolation, V/m per step (zero before the first slope; the reference path: zero)
   void slope_of(int i, double& sx, double& sy, double& sz) const {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "core/checkpoint_file.h"
 #include "core/bed.h"
@@ -154,7 +155,8 @@ int main(int argc, char** argv) {
     heights << "# t_s mean_height_m p95_height_m max_height_m\n";
     for (std::uint64_t s = 0; s < steps; s += sample) {
       system.run(sample);
-      const tribo::HeightStats h = tribo::bead_heights(system.beads(), scratch);
+      // (the const view: the mutable one would end the block stepper's interval at every sample)
+      const tribo::HeightStats h = tribo::bead_heights(std::as_const(system).beads(), scratch);
       heights << system.time() << ' ' << h.mean << ' ' << h.p95 << ' ' << h.max << '\n';
     }
   }
@@ -181,11 +183,12 @@ int main(int argc, char** argv) {
     field_error = field_error_global = 0;
     for (int k = 0; k < field_snapshots; ++k) {
       system.run(1012);  // not a multiple of the refresh interval
-      before = system.beads();
+      const tribo::DemSystem& view = system;  // (the const view: the mutable one ends the block stepper's interval)
+      before = view.beads();
       system.step();
-      before.x = system.beads().x;
-      before.y = system.beads().y;
-      before.z = system.beads().z;
+      before.x = view.beads().x;
+      before.y = view.beads().y;
+      before.z = view.beads().z;
       // the block stepper's flights follow the field's extrapolation in time: measure that field
       if (system.block_stepping()) system.field().extrapolate_all(system.step_count());
       const std::size_t n = before.size();

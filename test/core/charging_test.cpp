@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "core/bed.h"
@@ -118,11 +119,12 @@ double worst_field_error(DemSystem& s, int snapshots) {
   double worst = 0;
   for (int snapshot = 0; snapshot < snapshots; ++snapshot) {
     s.run(1012);
-    charge_before = s.beads().charge;
+    // (the const view: the mutable one would end the block stepper's interval)
+    charge_before = std::as_const(s).beads().charge;
     s.step();
     // the block stepper's flights follow the field's extrapolation in time: measure that field
     if (s.block_stepping()) s.field().extrapolate_all(s.step_count());
-    Beads b = s.beads();
+    Beads b = std::as_const(s).beads();
     b.charge = charge_before;
     ex.assign(b.size(), 0);
     ey.assign(b.size(), 0);
@@ -174,7 +176,7 @@ TEST(FieldTest, TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBedStartsCharg
   // the same on the block stepper, whose flying beads follow the field's extrapolation between its
   // updates: at the first impacts of the 8 g bed, where the whole bed lands on the plate at once, the
   // active beads leave the extrapolation, and the interval ends for the field to be summed anew (without
-  // that check, 4.6e-3 here)
+  // that check, 4.7e-3 here)
   DemSystem s = testing::settled_charging_bed_8g(100000000, RigConfig::Stepper::block);
   const double worst = worst_field_error(s, 80);
   EXPECT_GT(s.bead_charge(), 0.0);
