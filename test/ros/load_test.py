@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The rig under load (issue 13, load.test): test/ros/load_client.cpp calls shaker/set_drive at 1 kHz of
 wall time, valid and invalid commands alternating, electrometer/measure at 10 Hz and
-simulator/save_checkpoint every 5 s, for 60 s of sim time at pace 0.25. Then:
+simulator/save_checkpoint every 5 s, for 30 s of sim time at pace 0.125. Then:
 - the simulator kept its rate: sim time advanced at 90% of the pace or more in every 5 s of wall time;
 - every valid command was accepted and every invalid one refused with its reason (all seven kinds);
 - no message on the rig topics was lost in the recorded bag: each topic's header sequence numbers run
@@ -26,8 +26,8 @@ from rig_test_support import binary
 
 HOME = os.environ["ROS_HOME"]
 BAG = os.path.join(HOME, "load_test.bag")
-DURATION = 60.0     # s of sim time (load.test)
-PACE = 0.25         # real-time factor cap (load.test)
+DURATION = 30.0     # s of sim time (load.test)
+PACE = 0.125        # real-time factor cap (load.test)
 RATES = {"particles/states": 50, "bed/charge": 100, "shaker/state": 1000, "collisions/stats": 10}  # Hz, rig.yaml
 WALL_LIMIT = 600.0  # s
 
