@@ -203,15 +203,17 @@ TEST(BlockStepperTest, ARestoredBedStartsCharging) {
 }
 
 TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
-  RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block);
+  // the 8 g bed: from 256 beads on the field's sums are split over the two threads
+  RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
   c.charging.field.threads = 1;
   DemSystem one(c);
   c.charging.field.threads = 2;
   DemSystem two(c);
   build_settled_bed(one, c);
   build_settled_bed(two, c);
-  one.run(50000);
-  two.run(50000);
+  ASSERT_GE(one.beads().size(), 256u);
+  one.run(30000);
+  two.run(30000);
   EXPECT_EQ(one.beads().x, two.beads().x);
   EXPECT_EQ(one.beads().charge, two.beads().charge);
   EXPECT_GT(std::fabs(one.bead_charge()), 0.0);
