@@ -16,6 +16,7 @@ field_threads: 2                    # integer in [1, 2]: threads of the producti
 field_refresh_interval: 30          # steps, integer in [1, 10000]: steps between sums of the field (its near part in a split bed)
 field_motion_tolerance: 2.0e-7      # m, [0, 0.001]: refresh early once the beads' RMS misfit against the field's extrapolation exceeds it, the block stepper's interval ending there (0: never)
 field_charge_tolerance: 1.0e-4      # [0, 1]: a bead's charge change is added to the field exactly once above this × mean |q| (0: every change)
+field_rebase_beads: 0               # beads, integer in [0, 64]: an early refresh moved on by at most this many beads puts them alone on new lines, O(N) each, instead of the all-pairs sum (0: always the sum; unsplit fields)
 field_split_beads: 2000             # beads, integer in [2, 100000000]: beds of at least this many beads split the field into near and far parts
 field_near_radius: 6.0e-3           # m, [0, 1]: pairs beyond it are far only, within half of it near only (0: no split)
 field_far_interval: 600             # steps, integer in [1, 1000000]: steps between all-pairs sums of the far part

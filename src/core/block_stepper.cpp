@@ -7,10 +7,13 @@
 // spring history, the charge exchange). Every other bead flies: its position and velocity are the
 // closed form from the interval's start, computed from the integer step count, never accumulated, under
 // gravity and the field at the interval's start moving on by the field's linear extrapolation in time
-// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. At the
-// interval's end every bead is brought to that step and the forces of all of them are computed as the
-// fixed path would. The interval also ends once the active beads have left the field's extrapolation by
-// its motion tolerance, where the fixed path would sum the field anew (docs/model.md §4's bound).
+// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. When that
+// field changes between updates (a charge moved at an active bead's contact), every flight restarts
+// there from its state then under the new field, so every bead steps with the field the fixed path would
+// give it. At the interval's end every bead is brought to that step and the forces of all of them are
+// computed as the fixed path would. The interval also ends once the active beads have left the field's
+// extrapolation by its motion tolerance, where the fixed path would sum the field anew (docs/model.md
+// §4's bound), unless a few of them can be re-based in the field there (field_rebase_beads).
 //
 // "Could touch" is decided from bounds over the interval of τ seconds: a bead moves at most
 // reach = margin × (|v| τ + |a| τ²/2) + 2 µm from where it starts; the plate, side wall and lid move with the
@@ -64,25 +67,86 @@ void merge(DriftSurvey& into, const DriftSurvey& s) {
   into.r2_max = std::max(into.r2_max, s.r2_max);
 }
 
+// One axis of sync_view: the flying beads' closed form at τ, branch-free over all beads (the active ones
+// keep theirs), so that it vectorises
+void flight_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict x0,
+                 const double* __restrict v0, const double* __restrict a0, const double* __restrict jerk, double tau,
+                 double* __restrict position, double* __restrict velocity) {
+  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool flying = flying_mask[i] != 0;
+    const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3;
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2;
+    position[i] = flying ? x : position[i];
+    velocity[i] = flying ? v : velocity[i];
+  }
+}
+
 }  // namespace
 
 void DemSystem::sync_view() const {
   if (!plan_.valid || !plan_.view_stale) return;
-  const double tau = double(steps_ - plan_.start) * dt_;
-  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+  const double tau = double(steps_ - plan_.flights_start) * dt_;
   Beads& b = beads_;
   const std::size_t n = b.size();
   const FlightPlan& p = plan_;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.active[i]) continue;
-    b.x[i] = p.x0[i] + p.vx0[i] * tau + p.ax[i] * half_tau2 + p.jx[i] * sixth_tau3;
-    b.y[i] = p.y0[i] + p.vy0[i] * tau + p.ay[i] * half_tau2 + p.jy[i] * sixth_tau3;
-    b.z[i] = p.z0[i] + p.vz0[i] * tau + p.az[i] * half_tau2 + p.jz[i] * sixth_tau3;
-    b.vx[i] = p.vx0[i] + p.ax[i] * tau + p.jx[i] * half_tau2;
-    b.vy[i] = p.vy0[i] + p.ay[i] * tau + p.jy[i] * half_tau2;
-    b.vz[i] = p.vz0[i] + p.az[i] * tau + p.jz[i] * half_tau2;
-  }
+  flight_axis(n, p.flying.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), tau, b.x.data(), b.vx.data());
+  flight_axis(n, p.flying.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), tau, b.y.data(), b.vy.data());
+  flight_axis(n, p.flying.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), tau, b.z.data(), b.vz.data());
   plan_.view_stale = false;
+}
+
+namespace {
+
+// One axis of the flights' restart (restart_flights): each flying bead's closed form from its state now,
+// its acceleration taking q/m of the change of the field it follows, its rate the field's new slope.
+// Branch-free over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask of
+// doubles, not of chars).
+void restart_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict q_over_m,
+                  double held_steps, double inv_dt, const double* __restrict base, const double* __restrict slope,
+                  double steps, const double* __restrict position, const double* __restrict velocity,
+                  double tau, double* __restrict x0, double* __restrict v0, double* __restrict a0,
+                  double* __restrict jerk, double* __restrict e0, double* __restrict held_slope) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool flying = flying_mask[i] != 0;
+    const double e = base[i] + steps * slope[i];
+    const double held = e0[i] + held_steps * held_slope[i];
+    const double k = q_over_m[i];
+    const double a = a0[i] + jerk[i] * tau + k * (e - held);
+    a0[i] = flying ? a : a0[i];
+    jerk[i] = flying ? k * slope[i] * inv_dt : jerk[i];
+    x0[i] = flying ? position[i] : x0[i];
+    v0[i] = flying ? velocity[i] : v0[i];
+    e0[i] = flying ? e : e0[i];
+    held_slope[i] = flying ? slope[i] : held_slope[i];
+  }
+}
+
+}  // namespace
+
+void DemSystem::restart_flights() {
+  const FieldSolver::Linear field = field_.linear(steps_);
+  if (!field.base_x) return;
+  sync_view();  // the flights' state now
+  Beads& b = beads_;
+  FlightPlan& p = plan_;
+  const std::size_t n = b.size();
+  p.q_over_m.resize(n);
+  for (std::size_t i = 0; i < n; ++i) p.q_over_m[i] = b.charge[i] * b.inv_mass[i];
+  const double held_steps = double(steps_ - p.flights_start), tau = held_steps * dt_, inv_dt = 1 / dt_;
+  const double* flying = p.flying.data();
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_x, field.slope_x, field.steps,
+               b.x.data(), b.vx.data(), tau, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
+               p.field_slope_x.data());
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_y, field.slope_y, field.steps,
+               b.y.data(), b.vy.data(), tau, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
+               p.field_slope_y.data());
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_z, field.slope_z, field.steps,
+               b.z.data(), b.vz.data(), tau, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
+               p.field_slope_z.data());
+  p.flights_start = steps_;
+  p.field_version = field_.changes();
+  ++p.flight_restarts;
 }
 
 void DemSystem::end_flights() {
@@ -107,6 +171,12 @@ void DemSystem::begin_flights() {
   p.jx.assign(n, 0.0);
   p.jy.assign(n, 0.0);
   p.jz.assign(n, 0.0);
+  if (charging_) {
+    p.ex0.assign(field_.ex.begin(), field_.ex.end());
+    p.ey0.assign(field_.ey.begin(), field_.ey.end());
+    p.ez0.assign(field_.ez.begin(), field_.ez.end());
+    for (auto* v : {&p.field_slope_x, &p.field_slope_y, &p.field_slope_z}) v->resize(n);
+  }
   p.reach.resize(n);
   for (int i = 0; i < n; ++i) {
     p.ax[i] = b.fx[i] * b.inv_mass[i];
@@ -115,6 +185,9 @@ void DemSystem::begin_flights() {
     if (charging_) {  // q/m dE/dt, from the field's slope per step
       double sx, sy, sz;
       field_.slope_of(i, sx, sy, sz);
+      p.field_slope_x[i] = sx;
+      p.field_slope_y[i] = sy;
+      p.field_slope_z[i] = sz;
       const double k = b.charge[i] * b.inv_mass[i] / dt_;
       p.jx[i] = k * sx;
       p.jy[i] = k * sy;
@@ -161,7 +234,8 @@ void DemSystem::begin_flights() {
   std::uint64_t length = static_cast<std::uint64_t>(block_steps_);
   auto bound = [&](double tau, double v, double a) { return kReachFactor * (v * tau + 0.5 * a * tau * tau) + kReachSlack; };
   while (length > 1 && bound(double(length) * dt_, v_max, a_max) > 0.25 * skin_) length /= 2;
-  p.start = steps_;
+  p.start = p.flights_start = steps_;
+  p.field_version = field_.changes();
   p.end = (steps_ / length + 1) * length;
   const double tau = double(p.end - p.start) * dt_;
   double reach_max = 0;
@@ -195,8 +269,10 @@ void DemSystem::begin_flights() {
     }
   }
   p.active_beads.clear();
+  p.flying.resize(n);
   DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
   for (int i = 0; i < n; ++i) {
+    p.flying[i] = p.active[i] ? 0.0 : 1.0;
     if (p.active[i]) {
       p.active_beads.push_back(i);
       continue;
@@ -220,7 +296,7 @@ void DemSystem::active_forces() {
   // §4: E at the active beads moves on in time as on the fixed path (a contact partner's field in it is
   // taken out at the contact, as it stands now); the flying beads hold theirs
   if (charging_) {
-    field_.add_moved_charges_of(b, act, na);  // (the flying beads' entries are where their flight began)
+    field_.add_moved_charges_of(b, act, na, steps_);  // (the flying beads' entries are where their flight began)
     field_.extrapolate_some(act, na, steps_);
   }
   for (int c = 0; c < na; ++c) {  // §1
@@ -306,7 +382,17 @@ void DemSystem::step_block() {
   // §4: the field's extrapolation holds while the beads follow it; once the active beads have left it
   // (an impact reverses a bead within a few steps), the fixed path would sum the field anew at this step,
   // and so does the block stepper: the interval ends, and with it the flying beads' held field
-  const bool field_left = charging_ && field_.left_extrapolation(b, act, na, steps_);
+  bool field_left = charging_ && field_.left_extrapolation(b, act, na, steps_);
+  if (field_left && steps_ < plan_.end && !left_reach) {
+    // a few active beads off their lines (an impact) are put on new ones in the field, their rows and
+    // columns made anew over every bead where it is now: the active beads step with that field at once,
+    // the flying beads take it at the interval's end; more than a few, and the interval ends here
+    sync_view();
+    if (field_.rebase_between_updates(b, steps_)) {
+      field_left = false;
+      ++plan_.field_rebases;
+    }
+  }
   if (steps_ >= plan_.end || left_reach || field_left) {
     // the interval ends: every bead to now, then the forces of all as the fixed path computes them (the
     // field updated as at every fixed step: summed anew when due), the second half kick for the active
@@ -320,7 +406,24 @@ void DemSystem::step_block() {
     return;
   }
   active_forces();
+  // the field the flights follow changed (a charge moved at a contact, beads re-based): they restart
+  // under it, so that every bead steps with the field the fixed path would give it
+  if (charging_ && field_.changes() != plan_.field_version) restart_flights();
   kick();
+}
+
+void DemSystem::stepping_field(std::vector<double>& ex, std::vector<double>& ey, std::vector<double>& ez) const {
+  ex = field_.ex;
+  ey = field_.ey;
+  ez = field_.ez;
+  if (!plan_.valid || !charging_ || plan_.ex0.size() != ex.size()) return;
+  const double steps = double(steps_ - plan_.flights_start);
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    if (plan_.active[i]) continue;
+    ex[i] = plan_.ex0[i] + steps * plan_.field_slope_x[i];
+    ey[i] = plan_.ey0[i] + steps * plan_.field_slope_y[i];
+    ez[i] = plan_.ez0[i] + steps * plan_.field_slope_z[i];
+  }
 }
 
 }  // namespace tribo

@@ -311,6 +311,10 @@ void charging_keys(SchemaBuilder& k) {
   k.real("field_charge_tolerance", "1.0e-4", within(0, 1), "",
          "a bead's charge change is added to the field exactly once above this × mean |q| (0: every change)",
          TRIBO_AT(charging.field.charge_tolerance));
+  k.integer("field_rebase_beads", "0", 0, 64, "beads",
+            "an early refresh moved on by at most this many beads puts them alone on new lines, O(N) each, "
+            "instead of the all-pairs sum (0: always the sum; unsplit fields)",
+            TRIBO_AT(charging.field.rebase_beads));
   k.integer("field_split_beads", "2000", 2, 1e8, "beads",
             "beds of at least this many beads split the field into near and far parts",
             TRIBO_AT(charging.field.split_beads));

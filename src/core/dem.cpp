@@ -26,6 +26,7 @@ DemSystem::DemSystem(const RigConfig& c)
   exchange_.configure({c.charging.tunnelling_distance, c.charging.relaxation_fraction, c.time_step},
                       c.box_material.work_function - c.bead_material.work_function);
   field_.configure(c.charging.field);
+  field_.set_time_step(c.time_step);
   field_.configure_applied(c.charging.plate_field, c.charging.external_field, c.box_radius);
   box_.radius = c.box_radius;
   box_.lid_enabled = c.lid_enabled;

@@ -57,13 +57,22 @@ struct WallSlots {
 struct FlightPlan {
   bool valid = false;
   std::uint64_t start = 0, end = 0;      // steps
+  // the flying beads' closed forms run from `flights_start`: the interval's start, or the last step at
+  // which the field they follow changed (a charge moved at a contact, beads re-based), where every flight
+  // restarts from its state then under the new field
+  std::uint64_t flights_start = 0;  // steps
+  std::uint64_t field_version = 0;  // the field solver's changes() the flights follow
   std::vector<unsigned char> active;     // per bead
   std::vector<int> active_beads;         // ascending
   std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
-  std::vector<double> x0, y0, z0;        // m, every bead at `start`
-  std::vector<double> vx0, vy0, vz0;     // m/s, flying beads at `start`
-  std::vector<double> ax, ay, az;        // m/s², flying beads' acceleration at `start` (gravity and field)
+  std::vector<double> x0, y0, z0;        // m, every bead at `start`; flying beads at `flights_start`
+  std::vector<double> vx0, vy0, vz0;     // m/s, flying beads at `flights_start`
+  std::vector<double> ax, ay, az;        // m/s², flying beads' acceleration then (gravity and field)
   std::vector<double> jx, jy, jz;        // m/s³, its rate of change: the field's extrapolation in time
+  std::vector<double> ex0, ey0, ez0;     // V/m, the field then (charging on)
+  std::vector<double> field_slope_x, field_slope_y, field_slope_z;  // V/m per step, its extrapolation's
+  std::vector<double> q_over_m;          // C/kg, for the restarts
+  std::vector<double> flying;            // per bead, 1 flying, 0 active (a mask the restarts vectorise with)
   std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
   std::vector<unsigned char> touching;   // per bead, in a contact at `start`
   std::vector<double> v_bound, a_bound;  // m/s, m/s²: the bounds its reach is made of
@@ -71,6 +80,8 @@ struct FlightPlan {
   bool view_stale = false;               // the flying beads' entries in Beads are not at the current step
   std::uint64_t active_bead_steps = 0, bead_steps = 0, plans = 0, early_ends = 0;  // statistics
   std::uint64_t field_ends = 0;  // the early ends because active beads left the field's extrapolation
+  std::uint64_t field_rebases = 0;  // the times a few active beads were re-based in the field instead
+  std::uint64_t flight_restarts = 0;  // the times the flights restarted under a changed field
 };
 
 class DemSystem {
@@ -161,6 +172,10 @@ class DemSystem {
   // The block stepper's plan and statistics (share of bead-steps on the fine level, plans made).
   bool block_stepping() const { return block_steps_ > 0; }
   const FlightPlan& flight_plan() const { return plan_; }
+  // The field E each bead steps with at the current step, V/m (charging on): the field solver's on the
+  // fixed path and for the block stepper's active beads; a flying bead's, the one its flight follows (the
+  // field at the flight's start moving on by its extrapolation then). For the error measures.
+  void stepping_field(std::vector<double>& ex, std::vector<double>& ey, std::vector<double>& ez) const;
   // the drift survey of the last step, when it is of the current state (no step since a restore or a
   // change by hand is known here: the guards then scan the beads themselves)
   const DriftSurvey* drift_survey() const { return survey_step_ == steps_ && steps_ > 0 ? &survey_ : nullptr; }
@@ -176,6 +191,7 @@ class DemSystem {
   void begin_flights();
   void end_flights();      // every bead to the current step, the plan ended
   void sync_view() const;  // the flying beads' entries in Beads to the current step
+  void restart_flights();  // every flight from its state now, under the field solver's field now
   void active_forces();    // the forces on the active beads, at a step inside a plan
   void compute_forces();
   void gravity_forces();  // §1: F = m g, torques zero

@@ -49,9 +49,49 @@ void direct_field(const Beads& b, double* ex, double* ey, double* ez, std::size_
   lane_sum<double, 8>(b.x.data(), b.y.data(), b.z.data(), b.charge.data(), b.size(), ex, ey, ez, first, last);
 }
 
-void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
-                         double* ey, double* ez, std::size_t first, std::size_t last) {
-  lane_sum<float, 16>(x, y, z, q, n, ex, ey, ez, first, last);
+void pair_rows_single(const float* __restrict x, const float* __restrict y, const float* __restrict z,
+                      const float* __restrict q, std::size_t n, std::size_t first, std::size_t last,
+                      double* __restrict row_x, double* __restrict row_y, double* __restrict row_z,
+                      float* __restrict column_x, float* __restrict column_y, float* __restrict column_z) {
+  for (std::size_t i = first; i < last; ++i) {
+    const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
+    float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
+    // the pairs (i, j > i), in blocks of kPairLanes from j = i + 1; the last block runs whole, its lanes
+    // past n masked (the arrays' spare entries), since a scalar remainder would cost more than the block
+    const std::size_t begin = i + 1, count = n - begin;
+    const float *xs = x + begin, *ys = y + begin, *zs = z + begin, *qs = q + begin;
+    float *cx = column_x + begin, *cy = column_y + begin, *cz = column_z + begin;
+    for (std::size_t j0 = 0; j0 < count; j0 += kPairLanes)
+      for (std::size_t l = 0; l < kPairLanes; ++l) {
+        const std::size_t j = j0 + l;
+        const float dx = xi - xs[j], dy = yi - ys[j], dz = zi - zs[j];
+        const float r2 = dx * dx + dy * dy + dz * dz;
+        const bool in = (j < count) & (r2 > 0.0f);  // no &&: a branch would stop the vectoriser
+        const float safe = in ? r2 : 1.0f;
+        const float inv_r3 = in ? 1.0f / (safe * std::sqrt(safe)) : 0.0f;
+        const float wj = qs[j] * inv_r3, wi = qi * inv_r3;
+        sx[l] += wj * dx;
+        sy[l] += wj * dy;
+        sz[l] += wj * dz;
+        cx[j] -= wi * dx;  // i's field at j: −q_i (x_i − x_j)/r³
+        cy[j] -= wi * dy;
+        cz[j] -= wi * dz;
+      }
+    double tx = 0, ty = 0, tz = 0;
+    for (std::size_t l = 0; l < kPairLanes; ++l) {
+      tx += sx[l];
+      ty += sy[l];
+      tz += sz[l];
+    }
+    row_x[i] = tx;
+    row_y[i] = ty;
+    row_z[i] = tz;
+  }
+}
+
+std::size_t pair_split(std::size_t n) {
+  // rows 0..s hold as many pairs (n − 1 − i each) as rows s..n: s = n (1 − 1/√2)
+  return static_cast<std::size_t>(double(n) * (1.0 - std::sqrt(0.5)));
 }
 
 void direct_field(const Beads& b, double* ex, double* ey, double* ez) { direct_field(b, ex, ey, ez, 0, b.size()); }

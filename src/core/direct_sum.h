@@ -13,11 +13,19 @@ namespace tribo {
 void direct_field(const Beads& beads, double* ex, double* ey, double* ez, std::size_t first, std::size_t last);
 void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
 
-// The same sum in single precision (16 lanes), for the production path's refreshes: its rounding
-// (about 1e-6 of |E|) is far below docs/model.md's 1e-3 bound, and it runs twice as fast. Positions and
-// charges come in as float arrays of n beads; E goes out in double.
-void direct_field_single(const float* x, const float* y, const float* z, const float* q, std::size_t n, double* ex,
-                         double* ey, double* ez, std::size_t first, std::size_t last);
+// The same sum in single precision, over each pair once (Newton's third law), for the production path's
+// refreshes: its rounding (about 1e-6 of |E|) is far below docs/model.md's 1e-3 bound, and each pair
+// costs one evaluation where the direct sum takes two. For rows i = first..last, each pair (i, j > i)
+// adds q_j (x_i − x_j)/r³ to row_i (kPairLanes lanes, summed in a fixed order) and −q_i (x_i − x_j)/r³
+// to column_j (accumulated): then Σ_j≠i q_j (x_i − x_j)/r³ = row_i + every part's column_i. No factor k.
+// Positions and charges come in as float arrays of n beads plus kPairLanes spare entries (any finite
+// value: they are masked), the columns with the same spare entries, zero before the first part.
+constexpr std::size_t kPairLanes = 16;
+void pair_rows_single(const float* x, const float* y, const float* z, const float* q, std::size_t n,
+                      std::size_t first, std::size_t last, double* row_x, double* row_y, double* row_z,
+                      float* column_x, float* column_y, float* column_z);
+// the row where the pairs split in two equal parts (two threads: rows 0..s and s..n)
+std::size_t pair_split(std::size_t n);
 
 // E at a point from all beads except `skip_a` and `skip_b` (−1: none).
 void field_at_point(const Beads& beads, double x, double y, double z, long skip_a, long skip_b, double& ex,

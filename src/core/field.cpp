@@ -5,8 +5,6 @@
 
 #include "core/charging.h"
 
-#include "core/charging.h"
-
 namespace tribo {
 
 namespace {
@@ -22,6 +20,13 @@ void resize_all(std::size_t n, std::vector<T>& a, std::vector<T>& b, std::vector
   a.resize(n);
   b.resize(n);
   c.resize(n);
+}
+
+// the squared distance, m², of a bead at (x, y, z) from its line a + steps × v
+inline double line_misfit2(double x, double y, double z, double ax, double ay, double az, double vx, double vy,
+                           double vz, double steps) {
+  const double dx = x - (ax + steps * vx), dy = y - (ay + steps * vy), dz = z - (az + steps * vz);
+  return dx * dx + dy * dy + dz * dz;
 }
 
 }  // namespace
@@ -45,17 +50,10 @@ bool FieldLevel::due(const Beads& b, std::uint64_t step) const {
   for (std::size_t i0 = 0; i0 < blocked; i0 += 4)
     for (std::size_t l = 0; l < 4; ++l) {
       const std::size_t i = i0 + l;
-      const double dx = x[i] - (ax[i] + steps * vx[i]);
-      const double dy = y[i] - (ay[i] + steps * vy[i]);
-      const double dz = z[i] - (az[i] + steps * vz[i]);
-      misfit2[l] += dx * dx + dy * dy + dz * dz;
+      misfit2[l] += line_misfit2(x[i], y[i], z[i], ax[i], ay[i], az[i], vx[i], vy[i], vz[i], steps);
     }
-  for (std::size_t i = blocked; i < n; ++i) {
-    const double dx = x[i] - (ax[i] + steps * vx[i]);
-    const double dy = y[i] - (ay[i] + steps * vy[i]);
-    const double dz = z[i] - (az[i] + steps * vz[i]);
-    misfit2[0] += dx * dx + dy * dy + dz * dz;
-  }
+  for (std::size_t i = blocked; i < n; ++i)
+    misfit2[0] += line_misfit2(x[i], y[i], z[i], ax[i], ay[i], az[i], vx[i], vy[i], vz[i], steps);
   const double total = (misfit2[0] + misfit2[1]) + (misfit2[2] + misfit2[3]);
   return total > motion_tolerance * motion_tolerance * double(n);
 }
@@ -68,10 +66,8 @@ bool FieldLevel::left_by(const Beads& b, const int* which, int count, std::uint6
   double misfit2 = 0;
   for (int c = 0; c < count; ++c) {
     const int i = which[c];
-    const double dx = b.x[i] - (at_x[i] + steps * velocity_x[i]);
-    const double dy = b.y[i] - (at_y[i] + steps * velocity_y[i]);
-    const double dz = b.z[i] - (at_z[i] + steps * velocity_z[i]);
-    misfit2 += dx * dx + dy * dy + dz * dz;
+    misfit2 += line_misfit2(b.x[i], b.y[i], b.z[i], at_x[i], at_y[i], at_z[i], velocity_x[i], velocity_y[i],
+                            velocity_z[i], steps);
   }
   return misfit2 > motion_tolerance * motion_tolerance * double(n);
 }
@@ -137,23 +133,26 @@ void FieldSolver::configure(const FieldSettings& settings) {
 
 namespace {
 
-struct HalfJob {  // the all-pairs sum for targets first..last
+struct PairJob {  // the all-pairs sum over the rows first..last, into its own columns
   const float *x, *y, *z, *q;
   std::size_t n;
-  double *ex, *ey, *ez;
+  double *row_x, *row_y, *row_z;
+  float *column_x, *column_y, *column_z;
   std::size_t first, last;
 };
 
-void run_half(void* context) {
-  const HalfJob* j = static_cast<const HalfJob*>(context);
-  direct_field_single(j->x, j->y, j->z, j->q, j->n, j->ex, j->ey, j->ez, j->first, j->last);
+void run_pairs(void* context) {
+  const PairJob* j = static_cast<const PairJob*>(context);
+  pair_rows_single(j->x, j->y, j->z, j->q, j->n, j->first, j->last, j->row_x, j->row_y, j->row_z, j->column_x,
+                   j->column_y, j->column_z);
 }
 
 }  // namespace
 
 void FieldSolver::load_single(const Beads& b) {
   const std::size_t n = b.size();
-  for (auto* v : {&single_x_, &single_y_, &single_z_, &single_q_}) v->resize(n);
+  // (the sums' spare entries past n: zero, masked)
+  for (auto* v : {&single_x_, &single_y_, &single_z_, &single_q_}) v->assign(n + kPairLanes, 0.0f);
   // positions relative to the first bead: single precision keeps ~1e-9 m near the bed, not near the origin
   const double ox = n ? b.x[0] : 0, oy = n ? b.y[0] : 0, oz = n ? b.z[0] : 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -175,18 +174,26 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
     fy = all_y_.data();
     fz = all_z_.data();
   }
-  HalfJob first{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n, fx, fy, fz, 0, n};
+  // each pair once, in two parts of equal work (rows 0..s and s..n), each into its own columns: run on
+  // one thread or two, every E_i is the same sum in the same order
+  for (auto* v : {&column_a_x_, &column_a_y_, &column_a_z_, &column_b_x_, &column_b_y_, &column_b_z_})
+    v->assign(n + kPairLanes, 0.0f);
+  const std::size_t split = pair_split(n);
+  PairJob first{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n, fx, fy, fz,
+                column_a_x_.data(), column_a_y_.data(), column_a_z_.data(), 0, split};
+  PairJob second{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n, fx, fy, fz,
+                 column_b_x_.data(), column_b_y_.data(), column_b_z_.data(), split, n};
   if (n < 256) {
-    run_half(&first);
-  } else {  // two halves of the targets, each E_i summed in the same order as on one thread
-    HalfJob second = first;
-    second.first = first.last = n / 2;
-    run_in_two(helper(), run_half, &first, &second);
+    run_pairs(&first);
+    run_pairs(&second);
+  } else {
+    run_in_two(helper(), run_pairs, &first, &second);
   }
-  for (std::size_t i = 0; i < n; ++i) {  // undo the charge scaling
-    fx[i] *= 1e-10;
-    fy[i] *= 1e-10;
-    fz[i] *= 1e-10;
+  const double scale = kCoulombConstant * 1e-10;  // k, and the charge scaling undone
+  for (std::size_t i = 0; i < n; ++i) {
+    fx[i] = scale * ((fx[i] + double(column_a_x_[i])) + double(column_b_x_[i]));
+    fy[i] = scale * ((fy[i] + double(column_a_y_[i])) + double(column_b_y_[i]));
+    fz[i] = scale * ((fz[i] + double(column_a_z_[i])) + double(column_b_z_[i]));
   }
   ++refreshes_;
   if (split_) {
@@ -198,6 +205,190 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
     }
   }
   far_.finish(step);
+  have_patch_ = false;  // the sum holds every bead where it is
+}
+
+namespace {
+
+inline bool r2_counts(double dx, double dy, double dz) { return dx * dx + dy * dy + dz * dz > 0; }
+
+// kq/r³ and 1/r² of a separation of square r2, both 0 where it does not count (r = 0, the source
+// itself): branch-free, so that the loops calling it vectorise
+inline void moving_weights(double r2, bool counts, double kq, double& w, double& inv_r2) {
+  inv_r2 = 1.0 / (counts ? r2 : 1.0);
+  w = counts ? kq * inv_r2 * std::sqrt(inv_r2) : 0.0;
+}
+
+// A point charge kq (k q, V m) at s moving at u (m per step), at the beads x moving at v: its field
+// kq d/|d|³ (d = x − s) into e and that field's rate kq (w/|d|³ − 3 d (d·w)/|d|⁵) (w = v − u) into rate,
+// each bead but `skip` (the source)
+void add_moving_charge(const double* __restrict x, const double* __restrict y, const double* __restrict z,
+                       const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+                       std::size_t n, std::size_t skip, double kq, double sx, double sy, double sz, double ux,
+                       double uy, double uz, double* __restrict ex, double* __restrict ey, double* __restrict ez,
+                       double* __restrict rate_x, double* __restrict rate_y, double* __restrict rate_z) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - sx, dy = y[i] - sy, dz = z[i] - sz;
+    double w, inv_r2;  // kq/|d|³, 1/|d|²
+    moving_weights(dx * dx + dy * dy + dz * dz, r2_counts(dx, dy, dz) && i != skip, kq, w, inv_r2);
+    const double wx = vx[i] - ux, wy = vy[i] - uy, wz = vz[i] - uz;
+    const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
+    ex[i] += w * dx;
+    ey[i] += w * dy;
+    ez[i] += w * dz;
+    rate_x[i] += w * (wx - along * dx);
+    rate_y[i] += w * (wy - along * dy);
+    rate_z[i] += w * (wz - along * dz);
+  }
+}
+
+}  // namespace
+
+void FieldSolver::patch_to(std::size_t n, std::uint64_t step) {
+  if (!have_patch_ || patch_x_.size() != n) {
+    for (auto* v : {&patch_x_, &patch_y_, &patch_z_, &patch_slope_x_, &patch_slope_y_, &patch_slope_z_}) v->assign(n, 0.0);
+    have_patch_ = true;
+  } else if (step != patch_since_) {
+    const double since = double(step - patch_since_);
+    for (std::size_t i = 0; i < n; ++i) {
+      patch_x_[i] += since * patch_slope_x_[i];
+      patch_y_[i] += since * patch_slope_y_[i];
+      patch_z_[i] += since * patch_slope_z_[i];
+    }
+  }
+  patch_since_ = step;
+}
+
+namespace {
+
+// the rate of a point charge kq (V m) at s riding a line at u (m per step), at the beads on theirs at v,
+// into the patch's slope p and the sum's slope t, with the sum's base b so that the sum now stays as it is
+// (`steps`: the steps since the sum's base)
+void add_riding(const double* __restrict x, const double* __restrict y, const double* __restrict z,
+                const double* __restrict vx, const double* __restrict vy, const double* __restrict vz, std::size_t n,
+                double kq, double sx, double sy, double sz, double ux, double uy, double uz, double steps,
+                double* __restrict px, double* __restrict py, double* __restrict pz, double* __restrict tx,
+                double* __restrict ty, double* __restrict tz, double* __restrict bx, double* __restrict by,
+                double* __restrict bz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - sx, dy = y[i] - sy, dz = z[i] - sz;
+    double w, inv_r2;
+    moving_weights(dx * dx + dy * dy + dz * dz, r2_counts(dx, dy, dz), kq, w, inv_r2);
+    const double wx = vx[i] - ux, wy = vy[i] - uy, wz = vz[i] - uz;
+    const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
+    const double rx = w * (wx - along * dx), ry = w * (wy - along * dy), rz = w * (wz - along * dz);
+    px[i] += rx;
+    py[i] += ry;
+    pz[i] += rz;
+    tx[i] += rx;
+    ty[i] += ry;
+    tz[i] += rz;
+    bx[i] -= steps * rx;
+    by[i] -= steps * ry;
+    bz[i] -= steps * rz;
+  }
+}
+
+}  // namespace
+
+void FieldSolver::add_riding_rate(const Beads& b, std::size_t j, double kq, std::uint64_t step) {
+  // the moved charge kq/k rides bead j's line: its field's rate into the patch's slope and the sum's (the
+  // sum's value now unchanged)
+  patch_to(b.size(), step);
+  const FieldLevel& L = far_;
+  add_riding(b.x.data(), b.y.data(), b.z.data(), L.velocity_x.data(), L.velocity_y.data(), L.velocity_z.data(),
+             b.size(), kq, b.x[j], b.y[j], b.z[j], L.velocity_x[j], L.velocity_y[j], L.velocity_z[j],
+             double(step - total_since_), patch_slope_x_.data(), patch_slope_y_.data(), patch_slope_z_.data(),
+             total_slope_x_.data(), total_slope_y_.data(), total_slope_z_.data(), total_base_x_.data(),
+             total_base_y_.data(), total_base_z_.data());
+}
+
+bool FieldSolver::pick_rebased(const Beads& b, std::uint64_t step, bool on_clock) {
+  const std::size_t n = b.size();
+  const FieldLevel& L = far_;
+  if (!rebasing() || step <= L.last || (on_clock && step >= L.next) || L.held_q.size() != n || L.base_x.size() != n ||
+      L.motion_tolerance <= 0)
+    return false;
+  const double steps = double(step - L.last);
+  misfit2_.resize(n);
+  double total = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    misfit2_[i] = line_misfit2(b.x[i], b.y[i], b.z[i], L.at_x[i], L.at_y[i], L.at_z[i], L.velocity_x[i],
+                               L.velocity_y[i], L.velocity_z[i], steps);
+    total += misfit2_[i];
+  }
+  // the largest misfits first, until the rest's RMS is within half the tolerance
+  const double allowed = 0.25 * L.motion_tolerance * L.motion_tolerance * double(n);
+  rebased_.clear();
+  while (total > allowed) {
+    if (static_cast<int>(rebased_.size()) >= settings_.rebase_beads) return false;
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (misfit2_[i] > misfit2_[worst]) worst = i;
+    total -= misfit2_[worst];
+    misfit2_[worst] = -1;  // (taken)
+    rebased_.push_back(static_cast<int>(worst));
+  }
+  std::sort(rebased_.begin(), rebased_.end());
+  return !rebased_.empty();
+}
+
+void FieldSolver::rebase(const Beads& b, std::uint64_t step) {
+  // The level models every bead as moving on its line a + σ v (σ steps since the last sum) and E_i as
+  // linear in time. A re-based bead j has left its line: in every other bead's field its term at the line
+  // (charge, rate) is replaced by its term where it is, moving at its present velocity; it takes that line
+  // from now on; and its own field and rate are summed anew over the others as they are.
+  FieldLevel& L = far_;
+  const std::size_t n = b.size();
+  const double sigma = double(step - L.last);
+  patch_to(n, step);
+  const double* x = b.x.data();
+  const double* y = b.y.data();
+  const double* z = b.z.data();
+  for (const int j : rebased_) {  // the columns
+    const double kq = kCoulombConstant * L.held_q[j];
+    const double ux = b.vx[j] * step_seconds_, uy = b.vy[j] * step_seconds_, uz = b.vz[j] * step_seconds_;
+    const double lx = L.at_x[j] + sigma * L.velocity_x[j], ly = L.at_y[j] + sigma * L.velocity_y[j],
+                 lz = L.at_z[j] + sigma * L.velocity_z[j];
+    add_moving_charge(x, y, z, L.velocity_x.data(), L.velocity_y.data(), L.velocity_z.data(), n, j, kq, x[j], y[j],
+                      z[j], ux, uy, uz, patch_x_.data(), patch_y_.data(), patch_z_.data(), patch_slope_x_.data(),
+                      patch_slope_y_.data(), patch_slope_z_.data());
+    add_moving_charge(x, y, z, L.velocity_x.data(), L.velocity_y.data(), L.velocity_z.data(), n, j, -kq, lx, ly,
+                      lz, L.velocity_x[j], L.velocity_y[j], L.velocity_z[j], patch_x_.data(), patch_y_.data(),
+                      patch_z_.data(), patch_slope_x_.data(), patch_slope_y_.data(), patch_slope_z_.data());
+    L.velocity_x[j] = ux;  // the new line, through x_j now
+    L.velocity_y[j] = uy;
+    L.velocity_z[j] = uz;
+    L.at_x[j] = x[j] - sigma * ux;
+    L.at_y[j] = y[j] - sigma * uy;
+    L.at_z[j] = z[j] - sigma * uz;
+  }
+  for (const int j : rebased_) {  // the rows: E_j and its rate from every other bead as it is
+    double e[3] = {0, 0, 0}, rate[3] = {0, 0, 0};
+    for (std::size_t m = 0; m < n; ++m) {
+      if (m == static_cast<std::size_t>(j)) continue;
+      const double dx = x[j] - x[m], dy = y[j] - y[m], dz = z[j] - z[m];
+      const double inv_r2 = 1.0 / (dx * dx + dy * dy + dz * dz);
+      const double w = kCoulombConstant * L.held_q[m] * inv_r2 * std::sqrt(inv_r2);
+      const double wx = L.velocity_x[j] - L.velocity_x[m], wy = L.velocity_y[j] - L.velocity_y[m],
+                   wz = L.velocity_z[j] - L.velocity_z[m];
+      const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
+      e[0] += w * dx;
+      e[1] += w * dy;
+      e[2] += w * dz;
+      rate[0] += w * (wx - along * dx);
+      rate[1] += w * (wy - along * dy);
+      rate[2] += w * (wz - along * dz);
+    }
+    patch_x_[j] = e[0] - (L.base_x[j] + sigma * L.slope_x[j]);
+    patch_y_[j] = e[1] - (L.base_y[j] + sigma * L.slope_y[j]);
+    patch_z_[j] = e[2] - (L.base_z[j] + sigma * L.slope_z[j]);
+    patch_slope_x_[j] = rate[0] - L.slope_x[j];
+    patch_slope_y_[j] = rate[1] - L.slope_y[j];
+    patch_slope_z_[j] = rate[2] - L.slope_z[j];
+  }
+  ++rebases_;
+  rebased_beads_ += rebased_.size();
 }
 
 void FieldSolver::refresh_near(const Beads& b, std::uint64_t step) {
@@ -256,7 +447,7 @@ void add_point_charge_split(const double* __restrict x, const double* __restrict
 
 }  // namespace
 
-void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far, double dq_near) {
+void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far, double dq_near, std::uint64_t step) {
   // the field of the charge moved on bead j since the refreshes, at today's positions, into the levels'
   // bases and into their sum
   const std::size_t n = b.size();
@@ -267,6 +458,7 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
     add_point_charge(x, y, z, n, x[j], y[j], z[j], kCoulombConstant * dq_far, far_.base_x.data(),
                      far_.base_y.data(), far_.base_z.data(), total_base_x_.data(), total_base_y_.data(),
                      total_base_z_.data());
+    if (rebasing()) add_riding_rate(b, j, kCoulombConstant * dq_far, step);
   } else {  // each part gets its share of the pair, and the charge moved since its own refresh
     add_point_charge_split(x, y, z, n, x[j], y[j], z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near,
                            near_inner_, 1.0 / (near_outer_ - near_inner_), far_.base_x.data(), far_.base_y.data(),
@@ -276,7 +468,7 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
   ++moved_sources_;
 }
 
-void FieldSolver::add_moved_charges(const Beads& b) {
+void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   const std::size_t n = b.size();
   if (far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
@@ -285,17 +477,17 @@ void FieldSolver::add_moved_charges(const Beads& b) {
   for (std::size_t i = 0; i < n; ++i) total += std::fabs(q[i]);
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
   moved_threshold_ = threshold;
-  for (std::size_t j = 0; j < n; ++j) add_if_moved(b, j, threshold);
+  for (std::size_t j = 0; j < n; ++j) add_if_moved(b, j, threshold, step);
 }
 
-void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold) {
+void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, std::uint64_t step) {
   const double* q = b.charge.data();
   double* held_far = far_.held_q.data();
   double* held_near = split_ ? near_.held_q.data() : held_far;
   const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
   const double biggest = std::max(std::fabs(dq_far), std::fabs(dq_near));
   if (biggest > 0 && biggest >= threshold) {
-    add_moved_charge(b, j, dq_far, dq_near);
+    add_moved_charge(b, j, dq_far, dq_near, step);
     held_far[j] = held_near[j] = q[j];
   }
 }
@@ -325,6 +517,17 @@ void FieldSolver::combine(std::uint64_t step) {
       total_slope_z_[i] += near_.slope_z[i];
     }
   }
+  if (have_patch_ && !split_) {
+    const double patch_steps = double(step - patch_since_);
+    for (std::size_t i = 0; i < n; ++i) {
+      total_base_x_[i] += patch_x_[i] + patch_steps * patch_slope_x_[i];
+      total_base_y_[i] += patch_y_[i] + patch_steps * patch_slope_y_[i];
+      total_base_z_[i] += patch_z_[i] + patch_steps * patch_slope_z_[i];
+      total_slope_x_[i] += patch_slope_x_[i];
+      total_slope_y_[i] += patch_slope_y_[i];
+      total_slope_z_[i] += patch_slope_z_[i];
+    }
+  }
   total_since_ = step;
 }
 
@@ -349,20 +552,23 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   near_.motion_tolerance = settings_.motion_tolerance;
   // the charge moved since the refreshes first: a refresh below must find all of it in the base, or its
   // slope would carry the last step's change on
-  add_moved_charges(b);
+  add_moved_charges(b, step);
   bool refreshed = true;
-  if (far_.due(b, step)) refresh_all(b, step);
+  if (far_.due(b, step)) {
+    if (pick_rebased(b, step, true)) rebase(b, step);  // a few beads off their lines: those alone
+    else refresh_all(b, step);
+  }
   else if (split_ && near_.due(b, step)) refresh_near(b, step);
   else refreshed = total_base_x_.size() != n;
   if (refreshed) combine(step);
   extrapolate_all(step);
 }
 
-void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count) {
+void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count, std::uint64_t step) {
   const std::size_t n = b.size();
   if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
-  for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_);
+  for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_, step);
 }
 
 void FieldSolver::extrapolate_all(std::uint64_t step) {
@@ -377,6 +583,13 @@ void FieldSolver::extrapolate_all(std::uint64_t step) {
 bool FieldSolver::left_extrapolation(const Beads& b, const int* which, int count, std::uint64_t step) const {
   if (settings_.reference) return false;
   return far_.left_by(b, which, count, step) || (split_ && near_.left_by(b, which, count, step));
+}
+
+bool FieldSolver::rebase_between_updates(const Beads& b, std::uint64_t step) {
+  if (settings_.reference || b.size() != total_base_x_.size() || !pick_rebased(b, step, false)) return false;
+  rebase(b, step);
+  combine(step);
+  return true;
 }
 
 void FieldSolver::extrapolate_some(const int* which, int count, std::uint64_t step) {

@@ -61,6 +61,8 @@ class FieldSolver {
   void configure_applied(bool plate_disc, const std::array<double, 3>& external, double box_radius) {
     applied_.configure(plate_disc, external, box_radius);
   }
+  // the time step, s: a re-based bead's line takes its velocity per step (0: no re-basing)
+  void set_time_step(double seconds) { step_seconds_ = seconds; }
   // The field at step `step` for the current positions and charges.
   void update(const Beads& beads, std::uint64_t step);
   // E at step `step` for the `count` beads of `which` alone, by the linear extrapolation in time that
@@ -70,16 +72,39 @@ class FieldSolver {
   // The charge moved on the `count` beads of `which` since the field last held it, added as update()
   // adds it (against the threshold of the last update): the contact partners of an active bead see it at
   // once, as on the fixed path.
-  void add_moved_charges_of(const Beads& beads, const int* which, int count);
-  // E at step `step` for every bead by the same extrapolation (the field the block stepper's flights
-  // follow, for the error measures)
-  void extrapolate_all(std::uint64_t step);
+  void add_moved_charges_of(const Beads& beads, const int* which, int count, std::uint64_t step);
   // Whether the beads `which` have left the field's extrapolation in time by its motion tolerance, so
   // that update() would refresh at `step`: the block stepper's check of its active beads between its
   // updates (its flying beads stay near the extrapolation's straight lines; an impact throws an active
   // bead off them). True while a level has no slope yet (one sum since a reset), which holds E still:
   // the fixed path sums again within a few steps.
   bool left_extrapolation(const Beads& beads, const int* which, int count, std::uint64_t step) const;
+  // The block stepper's re-basing between its updates, once its active beads have left the extrapolation:
+  // when at most rebase_beads beads carry the misfit, they are re-based as update() would re-base them
+  // (every bead's position at `step` in `beads`) and the field's extrapolation remade; false when more
+  // would be needed (or re-basing is off), the field unchanged: then only an update will do.
+  bool rebase_between_updates(const Beads& beads, std::uint64_t step);
+  // The extrapolation as arrays, E_i = base_i + steps × slope_i at `step` (V/m, V/m per step): for the
+  // block stepper's flights, which restart under it. Null arrays on the reference path or before a sum.
+  struct Linear {
+    const double *base_x = nullptr, *base_y = nullptr, *base_z = nullptr;
+    const double *slope_x = nullptr, *slope_y = nullptr, *slope_z = nullptr;
+    double steps = 0;
+  };
+  Linear linear(std::uint64_t step) const {
+    Linear l;
+    if (settings_.reference || total_base_x_.size() != ex.size()) return l;
+    l.base_x = total_base_x_.data();
+    l.base_y = total_base_y_.data();
+    l.base_z = total_base_z_.data();
+    l.slope_x = total_slope_x_.data();
+    l.slope_y = total_slope_y_.data();
+    l.slope_z = total_slope_z_.data();
+    l.steps = double(step - total_since_);
+    return l;
+  }
+  // a count that moves on whenever the field's extrapolation changes: a sum, a re-basing, a moved charge
+  std::uint64_t changes() const { return refreshes_ + near_refreshes_ + rebases_ + moved_sources_; }
   // dE_i/dstep of the extrapolation, V/m per step (zero before the first slope; the reference path: zero)
   void slope_of(int i, double& sx, double& sy, double& sz) const {
     const bool have = !settings_.reference && static_cast<std::size_t>(i) < total_slope_x_.size();
@@ -89,6 +114,7 @@ class FieldSolver {
   }
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
+    have_patch_ = false;
     far_.held_q.clear();
     near_.held_q.clear();
   }
@@ -119,12 +145,15 @@ class FieldSolver {
   std::uint64_t refreshes() const { return refreshes_; }            // all-pairs sums
   std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
   std::uint64_t moved_sources() const { return moved_sources_; }    // beads whose moved charge was added
+  std::uint64_t rebases() const { return rebases_; }                // early refreshes by re-basing beads
+  std::uint64_t rebased_beads() const { return rebased_beads_; }    // the beads they re-based
   bool split() const { return split_; }
   int threads() const { return settings_.threads; }
   const FieldSettings& settings() const { return settings_; }
 
  private:
   void refresh_all(const Beads& beads, std::uint64_t step);
+  void extrapolate_all(std::uint64_t step);  // E at `step` for every bead by the extrapolation
   // the production field's E_c · n̂ at a wall contact, the applied fields' part given: the others' field at
   // the centre along n̂, then i's own k q_i/|c − x_i|²
   double production_wall_normal(const Beads& beads, int i, const Contact& contact, double applied) const {
@@ -133,10 +162,25 @@ class FieldSolver {
     return others + kCoulombConstant * beads.charge[i] / (to_i * to_i);
   }
   void refresh_near(const Beads& beads, std::uint64_t step);
-  void add_moved_charges(const Beads& beads);
-  void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near);
+  // Re-basing (settings' rebase_beads): at an early refresh of a whole field, whether at most rebase_beads
+  // beads carry its misfit, so that the rest's RMS misfit is within half the tolerance (the beads into
+  // rebased_; on_clock: not once the sum on the clock is due); then those beads' new lines and their rows
+  // and columns of the field, as a patch on the level
+  bool pick_rebased(const Beads& beads, std::uint64_t step, bool on_clock);
+  void rebase(const Beads& beads, std::uint64_t step);
+  // re-basing is on, and the whole field has lines to ride on
+  bool rebasing() const {
+    return !split_ && settings_.rebase_beads > 0 && step_seconds_ > 0 && far_.have_slope &&
+           far_.velocity_x.size() == total_base_x_.size();
+  }
+  // the patch (made zero if there is none) brought to `step`
+  void patch_to(std::size_t n, std::uint64_t step);
+  // with re-basing, a moved charge rides its bead's line: its field's rate, added to the slopes
+  void add_riding_rate(const Beads& beads, std::size_t j, double kq, std::uint64_t step);
+  void add_moved_charges(const Beads& beads, std::uint64_t step);
+  void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near, std::uint64_t step);
   // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
-  void add_if_moved(const Beads& beads, std::size_t j, double threshold);
+  void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step);
   void load_single(const Beads& beads);
   HelperThread* helper() const { return settings_.threads > 1 ? helper_.get() : nullptr; }
   void combine(std::uint64_t step);
@@ -154,7 +198,17 @@ class FieldSolver {
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
   double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
+  // the re-based beads' patch on the whole field since its last sum: E += patch + (step − patch_since) patch_slope
+  std::vector<double> patch_x_, patch_y_, patch_z_;              // V/m
+  std::vector<double> patch_slope_x_, patch_slope_y_, patch_slope_z_;  // V/m per step
+  std::uint64_t patch_since_ = 0;
+  bool have_patch_ = false;
+  std::vector<int> rebased_;
+  std::vector<double> misfit2_;  // m², each bead's from its line
+  double step_seconds_ = 0;      // s
+  std::uint64_t rebases_ = 0, rebased_beads_ = 0;
   std::vector<float> single_x_, single_y_, single_z_, single_q_;  // the beads, for the sums
+  std::vector<float> column_a_x_, column_a_y_, column_a_z_, column_b_x_, column_b_y_, column_b_z_;  // the sums' columns
   std::vector<double> all_x_, all_y_, all_z_;                     // V/m, the whole field at a refresh
   HelperHandle helper_;  // copies get a helper thread of their own
 };

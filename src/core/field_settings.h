@@ -14,6 +14,11 @@ struct FieldSettings {
   // a bead's charge change since the field last held it is added exactly once it exceeds this fraction
   // of the bed's mean |q| (0: every change at once)
   double charge_tolerance = 1e-4;
+  // An early refresh of a whole (unsplit) field whose misfit a few beads carry (an impact throws one or
+  // two off their lines): at most `rebase_beads` beads are put on new lines through their present
+  // positions and velocities and their rows and columns of the field made anew, O(N) each, where the
+  // all-pairs sum costs O(N²); the sum still comes every refresh_interval steps. 0: always the sum.
+  int rebase_beads = 0;
   // Beds of at least `split_beads` beads split the field smoothly at `near_radius`: pairs closer than
   // near_radius/2 are near, pairs beyond near_radius far, a smoothstep in between. The far part, which
   // changes slowly, is refreshed (an all-pairs sum) every `far_interval` steps or once the misfit exceeds

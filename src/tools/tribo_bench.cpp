@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
-#include <utility>
 
 #include "core/checkpoint_file.h"
 #include "core/bed.h"
@@ -136,11 +135,14 @@ int main(int argc, char** argv) {
   std::ofstream heights;
   if (!heights_file.empty()) heights.open(heights_file);
   std::vector<double> scratch;
+  // the beads are read through the const view: the mutable one ends the block stepper's interval
+  const tribo::DemSystem& view = system;
   const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
-                      near_before = system.field().near_refreshes();
+                      near_before = system.field().near_refreshes(), rebases_before = system.field().rebases();
   const std::uint64_t fine_before = system.flight_plan().active_bead_steps,
                       bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans,
-                      field_ends_before = system.flight_plan().field_ends;
+                      field_ends_before = system.flight_plan().field_ends,
+                      plan_rebases_before = system.flight_plan().field_rebases;
   const auto start = std::chrono::steady_clock::now();
   if (guards) {
     tribo::GuardedStepper stepper(system, tribo::StepLimits());
@@ -155,8 +157,7 @@ int main(int argc, char** argv) {
     heights << "# t_s mean_height_m p95_height_m max_height_m\n";
     for (std::uint64_t s = 0; s < steps; s += sample) {
       system.run(sample);
-      // (the const view: the mutable one would end the block stepper's interval at every sample)
-      const tribo::HeightStats h = tribo::bead_heights(std::as_const(system).beads(), scratch);
+      const tribo::HeightStats h = tribo::bead_heights(view.beads(), scratch);
       heights << system.time() << ' ' << h.mean << ' ' << h.p95 << ' ' << h.max << '\n';
     }
   }
@@ -165,6 +166,8 @@ int main(int argc, char** argv) {
   const double refreshes_per_step = double(system.field().refreshes() - refreshes_before) / double(steps);
   const double moved_per_step = double(system.field().moved_sources() - moved_before) / double(steps);
   const double near_per_step = double(system.field().near_refreshes() - near_before) / double(steps);
+  // early refreshes made by re-basing a few beads instead of the all-pairs sum
+  const double rebases_per_step = double(system.field().rebases() - rebases_before) / double(steps);
   // the block stepper: the share of bead-steps on the fine level (1 for the fixed stepper), plans per step
   const std::uint64_t bead_steps = system.flight_plan().bead_steps - bead_steps_before;
   const double fine_share =
@@ -172,30 +175,31 @@ int main(int argc, char** argv) {
   const double plans_per_step = double(system.flight_plan().plans - plans_before) / double(steps);
   // the plans that ended because active beads left the field's extrapolation
   const double field_ends_per_step = double(system.flight_plan().field_ends - field_ends_before) / double(steps);
+  // the times a few active beads were re-based in the field instead
+  const double field_rebases_in_plans = double(system.flight_plan().field_rebases - plan_rebases_before) / double(steps);
   // the production field against the direct sum at the same instant (docs/model.md §4), worst snapshot. The
   // step computes the field before its charge exchange, so the direct sum takes the charges from before
   // the last step's exchange (the positions are the same: the last half-kick does not move the beads).
   double field_error = -1;         // RMS over the beads of |ΔE_i|/|E_i|
   double field_error_global = -1;  // |ΔE| / |E| over all beads together
   if (field_snapshots > 0 && system.charging_enabled()) {
-    std::vector<double> ex, ey, ez;
+    std::vector<double> ex, ey, ez, held_x, held_y, held_z;
     tribo::Beads before;
     field_error = field_error_global = 0;
     for (int k = 0; k < field_snapshots; ++k) {
       system.run(1012);  // not a multiple of the refresh interval
-      const tribo::DemSystem& view = system;  // (the const view: the mutable one ends the block stepper's interval)
       before = view.beads();
       system.step();
       before.x = view.beads().x;
       before.y = view.beads().y;
       before.z = view.beads().z;
-      // the block stepper's flights follow the field's extrapolation in time: measure that field
-      if (system.block_stepping()) system.field().extrapolate_all(system.step_count());
+      // the field each bead steps with (the block stepper's flying beads: the one their flights follow)
+      view.stepping_field(held_x, held_y, held_z);
       const std::size_t n = before.size();
       ex.assign(n, 0); ey.assign(n, 0); ez.assign(n, 0);
       tribo::direct_field(before, ex.data(), ey.data(), ez.data());
-      const tribo::FieldError error = tribo::field_error(system.field().ex.data(), system.field().ey.data(),
-                                                         system.field().ez.data(), ex.data(), ey.data(), ez.data(), n);
+      const tribo::FieldError error =
+          tribo::field_error(held_x.data(), held_y.data(), held_z.data(), ex.data(), ey.data(), ez.data(), n);
       if (std::getenv("TRIBO_FIELD_TRACE"))
         std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), error.rms_relative, error.global);
       field_error = std::max(field_error, error.rms_relative);
@@ -219,7 +223,7 @@ int main(int argc, char** argv) {
               "\"field_global_error\": %.3e, \"field_refreshes_per_step\": %.4f, "
               "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f, "
               "\"stepper\": \"%s\", \"fine_share\": %.4f, \"plans_per_step\": %.4f, "
-              "\"field_plan_ends_per_step\": %.4f}\n",
+              "\"field_plan_ends_per_step\": %.4f, \"field_rebases_per_step\": %.4f, \"field_plan_rebases_per_step\": %.4f}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
               settle.settled ? "true" : "false",
@@ -227,6 +231,6 @@ int main(int argc, char** argv) {
               system.charging_enabled() ? "true" : "false", field_error, field_error_global, refreshes_per_step,
               moved_per_step, system.field().split() ? "true" : "false", near_per_step,
               system.block_stepping() ? "block" : "fixed", fine_share, plans_per_step,
-              field_ends_per_step);
+              field_ends_per_step, rebases_per_step, field_rebases_in_plans);
   return 0;
 }

@@ -7,6 +7,7 @@
 
 #include "core/bed.h"
 #include "core/charging.h"
+#include "core/direct_sum.h"
 #include "core/field.h"
 #include "rig_fixture.h"
 
@@ -115,23 +116,23 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
 // that every phase of the extrapolation is seen). The step computes the field before its charge
 // exchange: the direct sum takes the charges from before the step, at the positions of the step.
 double worst_field_error(DemSystem& s, int snapshots) {
-  std::vector<double> ex, ey, ez, charge_before;
+  std::vector<double> ex, ey, ez, held_x, held_y, held_z, charge_before;
   double worst = 0;
   for (int snapshot = 0; snapshot < snapshots; ++snapshot) {
     s.run(1012);
     // (the const view: the mutable one would end the block stepper's interval)
     charge_before = std::as_const(s).beads().charge;
     s.step();
-    // the block stepper's flights follow the field's extrapolation in time: measure that field
-    if (s.block_stepping()) s.field().extrapolate_all(s.step_count());
+    // the field each bead steps with (the block stepper's flying beads: the one their flights follow)
+    s.stepping_field(held_x, held_y, held_z);
     Beads b = std::as_const(s).beads();
     b.charge = charge_before;
     ex.assign(b.size(), 0);
     ey.assign(b.size(), 0);
     ez.assign(b.size(), 0);
     direct_field(b, ex.data(), ey.data(), ez.data());
-    worst = std::max(worst, field_error(s.field().ex.data(), s.field().ey.data(), s.field().ez.data(), ex.data(),
-                                        ey.data(), ez.data(), b.size())
+    worst = std::max(worst, field_error(held_x.data(), held_y.data(), held_z.data(), ex.data(), ey.data(), ez.data(),
+                                        b.size())
                                 .rms_relative);
   }
   return worst;
@@ -219,6 +220,46 @@ TEST(FieldTest, DirectSumMatchesCoulombsLawForTwoCharges) {
   EXPECT_NEAR(ex[0], kCoulombConstant * -2e-10 * -0.01 / 1e-6, 1e-9 * std::abs(ex[0]));
   EXPECT_NEAR(ex[1], kCoulombConstant * 1e-10 * 0.01 / 1e-6, 1e-9 * std::abs(ex[1]));
   EXPECT_EQ(ey[0], 0.0);
+}
+
+TEST(FieldTest, TheSinglePrecisionPairSumIsTheDirectSum) {
+  // the production path's all-pairs sum takes each pair once in single precision, in two parts (rows
+  // 0..s and s..n) with a column each: against the double-precision direct sum, on 764 charged beads in
+  // a 30 mm cube (the rounding of float, ~1e-6 of |E|, far below docs/model.md's 1e-3)
+  Random rng(3);
+  Beads b;
+  for (int i = 0; i < 764; ++i) {
+    b.add(0.03 * rng.uniform(), 0.03 * rng.uniform(), 0.03 * rng.uniform(), 1e-3, 2500);
+    b.charge.back() = 1e-10 * (rng.uniform() < 0.7 ? rng.uniform() : -rng.uniform());
+  }
+  const std::size_t n = b.size(), padded = n + kPairLanes;
+  std::vector<float> x(padded, 0.f), y(padded, 0.f), z(padded, 0.f), q(padded, 0.f);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = float(b.x[i]);
+    y[i] = float(b.y[i]);
+    z[i] = float(b.z[i]);
+    q[i] = float(b.charge[i] * 1e10);
+  }
+  std::vector<double> rx(n), ry(n), rz(n), ex(n), ey(n), ez(n);
+  std::vector<float> ax(padded, 0.f), ay(padded, 0.f), az(padded, 0.f), bx(padded, 0.f), by(padded, 0.f),
+      bz(padded, 0.f);
+  const std::size_t split = pair_split(n);
+  EXPECT_GT(split, n / 4);
+  EXPECT_LT(split, n / 2);
+  pair_rows_single(x.data(), y.data(), z.data(), q.data(), n, 0, split, rx.data(), ry.data(), rz.data(), ax.data(),
+                   ay.data(), az.data());
+  pair_rows_single(x.data(), y.data(), z.data(), q.data(), n, split, n, rx.data(), ry.data(), rz.data(), bx.data(),
+                   by.data(), bz.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    rx[i] = kCoulombConstant * 1e-10 * ((rx[i] + ax[i]) + bx[i]);
+    ry[i] = kCoulombConstant * 1e-10 * ((ry[i] + ay[i]) + by[i]);
+    rz[i] = kCoulombConstant * 1e-10 * ((rz[i] + az[i]) + bz[i]);
+  }
+  direct_field(b, ex.data(), ey.data(), ez.data());
+  const FieldError error = field_error(rx.data(), ry.data(), rz.data(), ex.data(), ey.data(), ez.data(), n);
+  EXPECT_LE(error.rms_relative, 1e-5);
+  EXPECT_GT(error.rms_relative, 0.0);  // (it is the float sum, not the double one)
+  RecordProperty("rms_error", std::to_string(error.rms_relative));
 }
 
 // A settled bed (charging on, not yet vibrated) of `bed_mass` kg.
