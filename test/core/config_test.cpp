@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -25,12 +26,14 @@ std::string write_yaml(const std::string& name, const std::string& text) {
 // The message of the ConfigError that loading (and validating) `text` throws; "" if none.
 std::string refusal(const std::string& text) {
   const std::string path = write_yaml("rig_test.yaml", text);
+  std::string message;
   try {
     validate(load_config(path));
   } catch (const ConfigError& e) {
-    return e.what();
+    message = e.what();
   }
-  return "";
+  std::remove(path.c_str());
+  return message;
 }
 
 TEST(ConfigTest, ShippedConfigurationLoadsAndMatchesModel) {
@@ -120,10 +123,11 @@ TEST(ConfigTest, CommandLineOverridesAreCheckedLikeTheFile) {
   EXPECT_DOUBLE_EQ(load_config(path, "", {{"bed.mass", "0.008"}}).bed_mass, 0.008);
   try {
     load_config(path, "", {{"bed.mas", "0.008"}});
-    FAIL() << "a misspelt override must be refused";
+    ADD_FAILURE() << "a misspelt override must be refused";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("bed.mas"), std::string::npos) << e.what();
   }
+  std::remove(path.c_str());
 }
 
 TEST(ConfigTest, MissingFileIsRefused) {

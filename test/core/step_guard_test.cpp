@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "core/checkpoint_file.h"
@@ -104,6 +105,7 @@ TEST_F(StepGuardTest, StateBeforeTheFaultIsTheStateOneStepBefore) {
   EXPECT_EQ(back.beads().x, untouched.beads().x);
   EXPECT_EQ(back.beads().vx, untouched.beads().vx);
   EXPECT_EQ(back.beads().charge, untouched.beads().charge);
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -96,6 +96,7 @@ TEST(SnapshotTest, WritesAPngAndRefusesAnUnknownCamera) {
   char magic[8] = {};
   f.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  std::remove(path.c_str());
   EXPECT_THROW(camera_from_name("fisheye"), std::invalid_argument);
   EXPECT_THROW(r.write_png("/nonexistent_dir/x.png"), std::runtime_error);
 }

@@ -4,6 +4,7 @@ topics arrives, in order, with its stamp and content, and /clock carries the bag
 made here by the headless runner (charging on, 0.4 s)."""
 import io
 import os
+import shutil
 import subprocess
 import tempfile
 import threading
@@ -33,6 +34,7 @@ class ReplayTest(unittest.TestCase):
     def test_replay_reproduces_the_recorded_topics(self):
         rospy.init_node("replay_test")
         work = tempfile.mkdtemp(prefix="tribo_replay_")
+        self.addCleanup(shutil.rmtree, work, True)
         subprocess.run([binary("tribo_run"), "--duration", "0.4", "--quiet", "--out", work, "--charging",
                         os.path.join(PACKAGE, "config", "charging.yaml"), "--set", "output.collision_window=0.2"],
                        check=True, timeout=300)

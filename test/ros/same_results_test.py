@@ -4,6 +4,7 @@ same configuration and seed hold the same rig topics with the same types, and th
 compose the same deterministic core, so the bed charge agrees at every stamp to rounding (far inside
 "within statistical error")."""
 import os
+import shutil
 import subprocess
 import tempfile
 import threading
@@ -35,6 +36,7 @@ class SameResultsTest(unittest.TestCase):
         published = dict(rospy.get_published_topics())
         # the headless run meanwhile (no master needed), same files, seed and duration
         work = tempfile.mkdtemp(prefix="tribo_same_")
+        self.addCleanup(shutil.rmtree, work, True)
         subprocess.run([binary("tribo_run"), "--duration", "1", "--seed", "1", "--bed-mass", "0.001", "--quiet",
                         "--out", work, "--charging", os.path.join(PACKAGE, "config", "charging.yaml")],
                        check=True, timeout=300)

@@ -3,6 +3,7 @@
 and ~reset starts a fresh settled bed with charges at q0 = 0 from the current sim time on (sim time does
 not run back); electrometer/measure returns one valid reading of the bed's charge."""
 import os
+import shutil
 import tempfile
 import threading
 import time
@@ -37,7 +38,9 @@ class ServicesTest(unittest.TestCase):
         reading = rospy.ServiceProxy("electrometer/measure", Measure)().reading
         self.assertTrue(reading.valid)
         self.assertGreater(reading.charge, 0.0)
-        path = os.path.join(tempfile.mkdtemp(prefix="tribo_ckpt_"), "bed.txt")
+        work = tempfile.mkdtemp(prefix="tribo_ckpt_")
+        self.addCleanup(shutil.rmtree, work, True)
+        path = os.path.join(work, "bed.txt")
         saved = rospy.ServiceProxy("simulator/save_checkpoint", SaveCheckpoint)(path)
         self.assertTrue(saved.success, saved.message)
         with open(path) as f:

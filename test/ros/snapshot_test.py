@@ -2,6 +2,7 @@
 """The snapshot node (issue 5) renders the latest particles/states to PNG on snapshot/render, and every
 0.5 s of sim time (snapshot_every); each file is a PNG of the configured size."""
 import os
+import shutil
 import time
 import unittest
 
@@ -16,6 +17,8 @@ DIRECTORY = "/tmp/tribo_snapshot_node_test"
 class SnapshotNodeTest(unittest.TestCase):
     def test_renders_on_request_and_periodically(self):
         rospy.init_node("snapshot_node_test")
+        # removed at the end, so that the next run cannot find this run's files
+        self.addCleanup(shutil.rmtree, DIRECTORY, True)
         rospy.wait_for_service("snapshot/render", timeout=60)
         render = rospy.ServiceProxy("snapshot/render", RenderSnapshot)
         start = time.monotonic()

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <tribo_rig/BedCharge.h>
 #include <tribo_rig/CollisionStats.h>
@@ -25,9 +26,20 @@
 
 namespace {
 
+// the work directories made below, removed when the test program ends (what a failing test found is in
+// its messages)
+struct WorkDirs {
+  std::vector<std::string> made;
+  ~WorkDirs() {
+    for (const std::string& d : made) std::system(("rm -rf '" + d + "'").c_str());
+  }
+};
+WorkDirs work_dirs;
+
 std::string temp_dir(const std::string& name) {
   const std::string d = ::testing::TempDir() + "tribo_runner_" + name + "_" + std::to_string(getpid());
   std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+  work_dirs.made.push_back(d);
   return d;
 }
 
