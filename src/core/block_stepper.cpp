@@ -131,8 +131,6 @@ void DemSystem::restart_flights() {
   Beads& b = beads_;
   FlightPlan& p = plan_;
   const std::size_t n = b.size();
-  p.q_over_m.resize(n);
-  for (std::size_t i = 0; i < n; ++i) p.q_over_m[i] = b.charge[i] * b.inv_mass[i];
   const double held_steps = double(steps_ - p.flights_start), tau = held_steps * dt_, inv_dt = 1 / dt_;
   const double* flying = p.flying.data();
   restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_x, field.slope_x, field.steps,
@@ -172,6 +170,8 @@ void DemSystem::begin_flights() {
   p.jy.assign(n, 0.0);
   p.jz.assign(n, 0.0);
   if (charging_) {
+    p.q_over_m.resize(n);  // (a flying bead's charge does not change in flight)
+    for (int i = 0; i < n; ++i) p.q_over_m[i] = b.charge[i] * b.inv_mass[i];
     p.ex0.assign(field_.ex.begin(), field_.ex.end());
     p.ey0.assign(field_.ey.begin(), field_.ey.end());
     p.ez0.assign(field_.ez.begin(), field_.ez.end());

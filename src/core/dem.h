@@ -71,7 +71,7 @@ struct FlightPlan {
   std::vector<double> jx, jy, jz;        // m/s³, its rate of change: the field's extrapolation in time
   std::vector<double> ex0, ey0, ez0;     // V/m, the field then (charging on)
   std::vector<double> field_slope_x, field_slope_y, field_slope_z;  // V/m per step, its extrapolation's
-  std::vector<double> q_over_m;          // C/kg, for the restarts
+  std::vector<double> q_over_m;          // C/kg, at `start`, for the restarts
   std::vector<double> flying;            // per bead, 1 flying, 0 active (a mask the restarts vectorise with)
   std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
   std::vector<unsigned char> touching;   // per bead, in a contact at `start`
