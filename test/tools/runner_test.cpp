@@ -264,14 +264,21 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    // a random moment: from 0.1 to 1.2 s of wall time (settling, vibrating, writing a checkpoint)
-    const int wait_ms = kills < 4 ? 100 + std::rand() % 1100 : 100000;
+    // a random moment: from 0.1 to 1.2 s of wall time (settling, vibrating, writing a checkpoint); the
+    // last kill, if none has yet come after a checkpoint, 0–0.3 s after the first one is written (on a
+    // slow or loaded machine 1.2 s may not reach it)
     int status = 0;
     bool ended = false;
-    for (int waited = 0; waited < wait_ms && !ended; waited += 10) {
-      ended = waitpid(pid, &status, WNOHANG) == pid;
-      if (!ended) usleep(10000);
-    }
+    auto wait_for = [&](int ms, bool until_checkpoint) {
+      for (int waited = 0; waited < ms && !ended; waited += 10) {
+        if (until_checkpoint && std::ifstream(out + "/checkpoint").good()) return;
+        ended = waitpid(pid, &status, WNOHANG) == pid;
+        if (!ended) usleep(10000);
+      }
+    };
+    const bool after_checkpoint = kills == 3 && resumes == 0;
+    if (after_checkpoint) wait_for(100000, true);
+    wait_for(kills >= 4 ? 100000 : after_checkpoint ? std::rand() % 300 : 100 + std::rand() % 1100, false);
     if (!ended) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
