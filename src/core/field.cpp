@@ -210,13 +210,21 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
 
 namespace {
 
-inline bool r2_counts(double dx, double dy, double dz) { return dx * dx + dy * dy + dz * dz > 0; }
-
-// kq/r³ and 1/r² of a separation of square r2, both 0 where it does not count (r = 0, the source
-// itself): branch-free, so that the loops calling it vectorise
-inline void moving_weights(double r2, bool counts, double kq, double& w, double& inv_r2) {
-  inv_r2 = 1.0 / (counts ? r2 : 1.0);
-  w = counts ? kq * inv_r2 * std::sqrt(inv_r2) : 0.0;
+// A point charge kq (k q, V m) seen from a bead at d = x − s (m), the bead moving at w = v − u (m per step)
+// relative to it: its field kq d/|d|³ (V/m) and that field's rate kq (w/|d|³ − 3 d (d·w)/|d|⁵) (V/m per
+// step), both 0 where the pair does not count (r = 0; `counts` false: the source itself). Branch-free, so
+// that the loops over the beads calling it vectorise.
+struct MovingTerm {
+  double ex, ey, ez, rate_x, rate_y, rate_z;
+};
+inline MovingTerm moving_term(double dx, double dy, double dz, double wx, double wy, double wz, bool counts,
+                              double kq) {
+  const double r2 = dx * dx + dy * dy + dz * dz;
+  const bool in = counts & (r2 > 0);
+  const double inv_r2 = 1.0 / (in ? r2 : 1.0);
+  const double w = in ? kq * inv_r2 * std::sqrt(inv_r2) : 0.0;  // kq/|d|³
+  const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
+  return {w * dx, w * dy, w * dz, w * (wx - along * dx), w * (wy - along * dy), w * (wz - along * dz)};
 }
 
 // A point charge kq (k q, V m) at s moving at u (m per step), at the beads x moving at v: its field
@@ -228,17 +236,13 @@ void add_moving_charge(const double* __restrict x, const double* __restrict y, c
                        double uy, double uz, double* __restrict ex, double* __restrict ey, double* __restrict ez,
                        double* __restrict rate_x, double* __restrict rate_y, double* __restrict rate_z) {
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - sx, dy = y[i] - sy, dz = z[i] - sz;
-    double w, inv_r2;  // kq/|d|³, 1/|d|²
-    moving_weights(dx * dx + dy * dy + dz * dz, r2_counts(dx, dy, dz) && i != skip, kq, w, inv_r2);
-    const double wx = vx[i] - ux, wy = vy[i] - uy, wz = vz[i] - uz;
-    const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
-    ex[i] += w * dx;
-    ey[i] += w * dy;
-    ez[i] += w * dz;
-    rate_x[i] += w * (wx - along * dx);
-    rate_y[i] += w * (wy - along * dy);
-    rate_z[i] += w * (wz - along * dz);
+    const MovingTerm t = moving_term(x[i] - sx, y[i] - sy, z[i] - sz, vx[i] - ux, vy[i] - uy, vz[i] - uz, i != skip, kq);
+    ex[i] += t.ex;
+    ey[i] += t.ey;
+    ez[i] += t.ez;
+    rate_x[i] += t.rate_x;
+    rate_y[i] += t.rate_y;
+    rate_z[i] += t.rate_z;
   }
 }
 
@@ -271,12 +275,8 @@ void add_riding(const double* __restrict x, const double* __restrict y, const do
                 double* __restrict ty, double* __restrict tz, double* __restrict bx, double* __restrict by,
                 double* __restrict bz) {
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - sx, dy = y[i] - sy, dz = z[i] - sz;
-    double w, inv_r2;
-    moving_weights(dx * dx + dy * dy + dz * dz, r2_counts(dx, dy, dz), kq, w, inv_r2);
-    const double wx = vx[i] - ux, wy = vy[i] - uy, wz = vz[i] - uz;
-    const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
-    const double rx = w * (wx - along * dx), ry = w * (wy - along * dy), rz = w * (wz - along * dz);
+    const MovingTerm t = moving_term(x[i] - sx, y[i] - sy, z[i] - sz, vx[i] - ux, vy[i] - uy, vz[i] - uz, true, kq);
+    const double rx = t.rate_x, ry = t.rate_y, rz = t.rate_z;
     px[i] += rx;
     py[i] += ry;
     pz[i] += rz;
@@ -366,19 +366,15 @@ void FieldSolver::rebase(const Beads& b, std::uint64_t step) {
   for (const int j : rebased_) {  // the rows: E_j and its rate from every other bead as it is
     double e[3] = {0, 0, 0}, rate[3] = {0, 0, 0};
     for (std::size_t m = 0; m < n; ++m) {
-      if (m == static_cast<std::size_t>(j)) continue;
-      const double dx = x[j] - x[m], dy = y[j] - y[m], dz = z[j] - z[m];
-      const double inv_r2 = 1.0 / (dx * dx + dy * dy + dz * dz);
-      const double w = kCoulombConstant * L.held_q[m] * inv_r2 * std::sqrt(inv_r2);
-      const double wx = L.velocity_x[j] - L.velocity_x[m], wy = L.velocity_y[j] - L.velocity_y[m],
-                   wz = L.velocity_z[j] - L.velocity_z[m];
-      const double along = 3 * (dx * wx + dy * wy + dz * wz) * inv_r2;
-      e[0] += w * dx;
-      e[1] += w * dy;
-      e[2] += w * dz;
-      rate[0] += w * (wx - along * dx);
-      rate[1] += w * (wy - along * dy);
-      rate[2] += w * (wz - along * dz);
+      const MovingTerm t = moving_term(x[j] - x[m], y[j] - y[m], z[j] - z[m], L.velocity_x[j] - L.velocity_x[m],
+                                       L.velocity_y[j] - L.velocity_y[m], L.velocity_z[j] - L.velocity_z[m],
+                                       m != static_cast<std::size_t>(j), kCoulombConstant * L.held_q[m]);
+      e[0] += t.ex;
+      e[1] += t.ey;
+      e[2] += t.ez;
+      rate[0] += t.rate_x;
+      rate[1] += t.rate_y;
+      rate[2] += t.rate_z;
     }
     patch_x_[j] = e[0] - (L.base_x[j] + sigma * L.slope_x[j]);
     patch_y_[j] = e[1] - (L.base_y[j] + sigma * L.slope_y[j]);
