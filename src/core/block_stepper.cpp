@@ -175,23 +175,27 @@ void DemSystem::begin_flights() {
     p.ex0.assign(field_.ex.begin(), field_.ex.end());
     p.ey0.assign(field_.ey.begin(), field_.ey.end());
     p.ez0.assign(field_.ez.begin(), field_.ez.end());
-    for (auto* v : {&p.field_slope_x, &p.field_slope_y, &p.field_slope_z}) v->resize(n);
   }
   p.reach.resize(n);
   for (int i = 0; i < n; ++i) {
     p.ax[i] = b.fx[i] * b.inv_mass[i];
     p.ay[i] = b.fy[i] * b.inv_mass[i];
     p.az[i] = b.fz[i] * b.inv_mass[i];
-    if (charging_) {  // q/m dE/dt, from the field's slope per step
-      double sx, sy, sz;
-      field_.slope_of(i, sx, sy, sz);
-      p.field_slope_x[i] = sx;
-      p.field_slope_y[i] = sy;
-      p.field_slope_z[i] = sz;
-      const double k = b.charge[i] * b.inv_mass[i] / dt_;
-      p.jx[i] = k * sx;
-      p.jy[i] = k * sy;
-      p.jz[i] = k * sz;
+  }
+  if (charging_) {  // the jerk q/m dE/dt, from the field's slope per step (as the restarts read it)
+    const FieldSolver::Linear field = field_.linear(steps_);
+    if (field.base_x) {
+      p.field_slope_x.assign(field.slope_x, field.slope_x + n);
+      p.field_slope_y.assign(field.slope_y, field.slope_y + n);
+      p.field_slope_z.assign(field.slope_z, field.slope_z + n);
+    } else {  // the reference path, or before the field's first slope: E held
+      for (auto* v : {&p.field_slope_x, &p.field_slope_y, &p.field_slope_z}) v->assign(n, 0.0);
+    }
+    for (int i = 0; i < n; ++i) {
+      const double k = p.q_over_m[i] / dt_;
+      p.jx[i] = k * p.field_slope_x[i];
+      p.jy[i] = k * p.field_slope_y[i];
+      p.jz[i] = k * p.field_slope_z[i];
     }
   }
   // Each bead's reach over τ. A bead in flight: its parabola, |v| τ + |a| τ²/2, a bound that holds. A bead

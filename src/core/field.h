@@ -105,13 +105,6 @@ class FieldSolver {
   }
   // a count that moves on whenever the field's extrapolation changes: a sum, a re-basing, a moved charge
   std::uint64_t changes() const { return refreshes_ + near_refreshes_ + rebases_ + moved_sources_; }
-  // dE_i/dstep of the extrapolation, V/m per step (zero before the first slope; the reference path: zero)
-  void slope_of(int i, double& sx, double& sy, double& sz) const {
-    const bool have = !settings_.reference && static_cast<std::size_t>(i) < total_slope_x_.size();
-    sx = have ? total_slope_x_[i] : 0.0;
-    sy = have ? total_slope_y_[i] : 0.0;
-    sz = have ? total_slope_z_[i] : 0.0;
-  }
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
     have_patch_ = false;
