@@ -204,14 +204,24 @@ TEST(BlockStepperTest, ARestoredBedStartsCharging) {
 
 TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
   // the 8 g bed: from 256 beads on the field's sums are split over the two threads
+  // (settled once: both start from its checkpoint)
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  std::stringstream checkpoint;
+  {
+    DemSystem settled(c);
+    build_settled_bed(settled, c);
+    settled.save(checkpoint);
+  }
   c.charging.field.threads = 1;
   DemSystem one(c);
   c.charging.field.threads = 2;
   DemSystem two(c);
-  build_settled_bed(one, c);
-  build_settled_bed(two, c);
+  one.restore(checkpoint);
+  checkpoint.clear();
+  checkpoint.seekg(0);
+  two.restore(checkpoint);
   ASSERT_GE(one.beads().size(), 256u);
+  ASSERT_EQ(one.beads().x, two.beads().x);
   one.run(30000);
   two.run(30000);
   EXPECT_EQ(one.beads().x, two.beads().x);
