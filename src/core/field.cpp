@@ -1,6 +1,7 @@
 #include "core/field.h"
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 
 #include "core/charging.h"
@@ -317,17 +318,21 @@ bool FieldSolver::pick_rebased(const Beads& b, std::uint64_t step, bool on_clock
                                L.velocity_y[i], L.velocity_z[i], steps);
     total += misfit2_[i];
   }
-  // the largest misfits first, until the rest's RMS is within half the tolerance
+  // the largest misfits first (of equal ones the lower index), until the rest's RMS is within half the
+  // tolerance: one partial sort of the rebase_beads + 1 largest
   const double allowed = 0.25 * L.motion_tolerance * L.motion_tolerance * double(n);
   rebased_.clear();
-  while (total > allowed) {
-    if (static_cast<int>(rebased_.size()) >= settings_.rebase_beads) return false;
-    std::size_t worst = 0;
-    for (std::size_t i = 1; i < n; ++i)
-      if (misfit2_[i] > misfit2_[worst]) worst = i;
-    total -= misfit2_[worst];
-    misfit2_[worst] = -1;  // (taken)
-    rebased_.push_back(static_cast<int>(worst));
+  if (total <= allowed) return false;
+  const std::size_t wanted = std::min(n, static_cast<std::size_t>(settings_.rebase_beads) + 1);
+  misfit_order_.resize(n);
+  std::iota(misfit_order_.begin(), misfit_order_.end(), 0);
+  std::partial_sort(misfit_order_.begin(), misfit_order_.begin() + wanted, misfit_order_.end(), [&](int a, int c) {
+    return misfit2_[a] > misfit2_[c] || (misfit2_[a] == misfit2_[c] && a < c);
+  });
+  for (std::size_t k = 0; total > allowed; ++k) {
+    if (static_cast<int>(k) >= settings_.rebase_beads) return false;
+    total -= misfit2_[misfit_order_[k]];
+    rebased_.push_back(misfit_order_[k]);
   }
   std::sort(rebased_.begin(), rebased_.end());
   return !rebased_.empty();

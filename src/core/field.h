@@ -198,6 +198,7 @@ class FieldSolver {
   bool have_patch_ = false;
   std::vector<int> rebased_;
   std::vector<double> misfit2_;  // m², each bead's from its line
+  std::vector<int> misfit_order_;  // the beads, the largest misfits first
   double step_seconds_ = 0;      // s
   std::uint64_t rebases_ = 0, rebased_beads_ = 0;
   std::vector<float> single_x_, single_y_, single_z_, single_q_;  // the beads, for the sums
