@@ -36,6 +36,7 @@ integration:
   max_impact_speed: 0.5            # m/s, (0, 100]: largest impact speed expected, for the time-step check
   stepper: fixed                   # fixed or block: fixed: every bead at every time step (the reference); block: a bead at the time step only while it touches something or could, else in closed-form flight
   block_steps: 64                  # time steps, integer in [1, 4096]: the block stepper's longest flight between two syncs of a bead, a power of two
+  block_dense_share: 0.7           # [0, 1]: a block plan with at least this share of the beads active (touching something or could) steps every bead as the fixed stepper does until the plan ends, cheaper when most beads are in contact (0: never)
 bed:
   mass: 1.0e-3                     # kg, (0, 1]: bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit
   seed: 1                          # integer in [0, 4294967295]: seed of the random bed

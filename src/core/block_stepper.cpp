@@ -214,6 +214,8 @@ void DemSystem::begin_flights() {
     for (int k = 0; k < pairs; ++k)
       if (area[k] != 0) touching[neighbours_.owner[k]] = touching[neighbours_.neighbour[k]] = 1;
   }
+  p.touching_count = 0;
+  for (int i = 0; i < n; ++i) p.touching_count += touching[i];
   std::vector<double>& v_bound = p.v_bound;
   std::vector<double>& a_bound = p.a_bound;
   v_bound.resize(n);
@@ -271,6 +273,16 @@ void DemSystem::begin_flights() {
       p.active[i] = p.active[j] = 1;
       p.pair_slots.push_back(k);
     }
+  }
+  // most beads active (a charged bed pressed on the side wall): every bead steps as on the fixed path,
+  // whose whole-bed loops cost less than the active list's; the plan still ends at `end`, where the next
+  // one decides again
+  int active_count = 0;
+  for (int i = 0; i < n; ++i) active_count += p.active[i] != 0;
+  p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
+  if (p.dense) {
+    std::fill(p.active.begin(), p.active.end(), 1);
+    ++p.dense_plans;
   }
   p.active_beads.clear();
   p.flying.resize(n);
@@ -341,6 +353,15 @@ void DemSystem::step_block() {
   // a restored or newly charging system may have no field yet: this step's forces came with the state
   if (charging_ && field_.ex.size() != beads_.size()) field_.update(beads_, steps_);
   if (!plan_.valid) begin_flights();
+  if (plan_.dense) {  // the whole bed, as the fixed stepper steps it, to the plan's end
+    step_fixed();
+    const std::uint64_t n = beads_.size();
+    plan_.active_bead_steps += n;
+    plan_.touching_bead_steps += static_cast<std::uint64_t>(plan_.touching_count);
+    plan_.bead_steps += n;
+    if (steps_ >= plan_.end) plan_.valid = false;
+    return;
+  }
   Beads& b = beads_;
   const int* act = plan_.active_beads.data();
   const int na = static_cast<int>(plan_.active_beads.size());
@@ -381,6 +402,7 @@ void DemSystem::step_block() {
   time_ += dt_;
   plate_ = shaker_.at(time_);  // §3: the box moves with the plate
   plan_.active_bead_steps += static_cast<std::uint64_t>(na);
+  plan_.touching_bead_steps += static_cast<std::uint64_t>(plan_.touching_count);
   plan_.bead_steps += b.size();
   plan_.view_stale = na < static_cast<int>(b.size());
   // §4: the field's extrapolation holds while the beads follow it; once the active beads have left it

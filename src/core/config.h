@@ -77,6 +77,9 @@ struct RigConfig {
   enum class Stepper { fixed, block };
   Stepper stepper = Stepper::fixed;
   int block_steps = 64;            // time steps of a bead's longest flight, a power of two
+  // a plan with at least this share of the beads active steps every bead on the fixed path's whole-bed
+  // loops until its end (a charged bed pressed on the side wall: the active list costs more); 0: never
+  double block_dense_share = 0.7;
 
   // docs/model.md §8
   double bed_mass = 1e-3;             // kg

@@ -229,6 +229,10 @@ void rig_keys(SchemaBuilder& k) {
          TRIBO_AT(stepper));
   k.integer("integration.block_steps", "64", 1, 4096, "time steps",
             "the block stepper's longest flight between two syncs of a bead, a power of two", TRIBO_AT(block_steps));
+  k.real("integration.block_dense_share", "0.7", within(0, 1), "",
+         "a block plan with at least this share of the beads active (touching something or could) steps every "
+         "bead as the fixed stepper does until the plan ends, cheaper when most beads are in contact (0: never)",
+         TRIBO_AT(block_dense_share));
   k.real("bed.mass", "1.0e-3", over(0, 1), "kg",
          "bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit",
          TRIBO_AT(bed_mass));

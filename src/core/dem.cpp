@@ -35,6 +35,7 @@ DemSystem::DemSystem(const RigConfig& c)
   neighbours_.configure(c.bead_radius(), skin_, box_.radius);
   plate_ = shaker_.at(time_);
   block_steps_ = c.stepper == RigConfig::Stepper::block ? c.block_steps : 0;
+  block_dense_share_ = c.block_dense_share;
 }
 
 void DemSystem::add_bead(double x, double y, double z, double radius) {

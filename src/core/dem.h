@@ -56,6 +56,9 @@ struct WallSlots {
 // their state at `start` under their held acceleration, and are brought to the current step on demand.
 struct FlightPlan {
   bool valid = false;
+  // every bead active (the plan's share of active beads reached block_dense_share): until `end` the whole
+  // bed steps as on the fixed path, no flights
+  bool dense = false;
   std::uint64_t start = 0, end = 0;      // steps
   // the flying beads' closed forms run from `flights_start`: the interval's start, or the last step at
   // which the field they follow changed (a charge moved at a contact, beads re-based), where every flight
@@ -79,6 +82,11 @@ struct FlightPlan {
   DriftSurvey flying_survey;             // the flying beads at `start`, for the step guards
   bool view_stale = false;               // the flying beads' entries in Beads are not at the current step
   std::uint64_t active_bead_steps = 0, bead_steps = 0, plans = 0, early_ends = 0;  // statistics
+  // the bead-steps of beads in a contact at their plan's start (statistics: the part of active_bead_steps that
+  // touches something, which the fixed 1 µs level of a contact keeps there whatever the plan)
+  std::uint64_t touching_bead_steps = 0;
+  std::uint64_t dense_plans = 0;  // the plans that stepped the whole bed
+  int touching_count = 0;  // beads in a contact at `start`
   std::uint64_t field_ends = 0;  // the early ends because active beads left the field's extrapolation
   std::uint64_t field_rebases = 0;  // the times a few active beads were re-based in the field instead
   std::uint64_t flight_restarts = 0;  // the times the flights restarted under a changed field
@@ -230,6 +238,7 @@ class DemSystem {
   PlateState plate_;
   bool forces_current_ = false;
   int block_steps_ = 0;  // the block stepper's longest flight, steps; 0: the fixed stepper
+  double block_dense_share_ = 0;  // a plan with this share of active beads steps them all (0: never)
   mutable FlightPlan plan_;
 };
 

@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
                       near_before = system.field().near_refreshes(), rebases_before = system.field().rebases();
   const std::uint64_t fine_before = system.flight_plan().active_bead_steps,
                       bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans,
+                      touching_before = system.flight_plan().touching_bead_steps,
                       field_ends_before = system.flight_plan().field_ends,
                       plan_rebases_before = system.flight_plan().field_rebases;
   const auto start = std::chrono::steady_clock::now();
@@ -172,6 +173,9 @@ int main(int argc, char** argv) {
   const std::uint64_t bead_steps = system.flight_plan().bead_steps - bead_steps_before;
   const double fine_share =
       bead_steps ? double(system.flight_plan().active_bead_steps - fine_before) / double(bead_steps) : 1.0;
+  // of them, the beads in a contact at their plan's start (−1: the fixed stepper)
+  const double touching_share =
+      bead_steps ? double(system.flight_plan().touching_bead_steps - touching_before) / double(bead_steps) : -1.0;
   const double plans_per_step = double(system.flight_plan().plans - plans_before) / double(steps);
   // the plans that ended because active beads left the field's extrapolation
   const double field_ends_per_step = double(system.flight_plan().field_ends - field_ends_before) / double(steps);
@@ -222,7 +226,7 @@ int main(int argc, char** argv) {
               "\"neighbour_builds\": %llu, \"charging\": %s, \"field_rms_error\": %.3e, "
               "\"field_global_error\": %.3e, \"field_refreshes_per_step\": %.4f, "
               "\"field_moved_charges_per_step\": %.3f, \"field_split\": %s, \"field_near_refreshes_per_step\": %.4f, "
-              "\"stepper\": \"%s\", \"fine_share\": %.4f, \"plans_per_step\": %.4f, "
+              "\"stepper\": \"%s\", \"fine_share\": %.4f, \"touching_share\": %.4f, \"plans_per_step\": %.4f, "
               "\"field_plan_ends_per_step\": %.4f, \"field_rebases_per_step\": %.4f, \"field_plan_rebases_per_step\": %.4f}\n",
               name.c_str(), int(n), int(n), 1e9 * wall / (n * steps), timed / wall,
               usage.ru_maxrss / 1024.0, static_cast<unsigned long long>(steps),
@@ -230,7 +234,7 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(system.neighbours().builds()),
               system.charging_enabled() ? "true" : "false", field_error, field_error_global, refreshes_per_step,
               moved_per_step, system.field().split() ? "true" : "false", near_per_step,
-              system.block_stepping() ? "block" : "fixed", fine_share, plans_per_step,
+              system.block_stepping() ? "block" : "fixed", fine_share, touching_share, plans_per_step,
               field_ends_per_step, rebases_per_step, field_rebases_in_plans);
   return 0;
 }

@@ -17,6 +17,13 @@ RigConfig with_stepper(RigConfig c, RigConfig::Stepper stepper) {
   return c;
 }
 
+// the block stepper's active list alone, never a dense plan (which steps the whole bed as the fixed path
+// does): a collision of two beads is all of its bed
+RigConfig listed(RigConfig c) {
+  c.block_dense_share = 0;
+  return c;
+}
+
 TEST(BlockStepperTest, ABeadInFlightLandsOnTheClosedForm) {
   // one charged bead thrown up under gravity and a uniform field: x0 + v0 t + a t²/2 with a = g + qE/m,
   // to 1e-12 m, on the block path (which flies it in closed form) and on the fixed one (velocity Verlet
@@ -46,6 +53,25 @@ TEST(BlockStepperTest, ABeadInFlightLandsOnTheClosedForm) {
       EXPECT_GT(s.flight_plan().plans, 1000u);
     }
   }
+}
+
+TEST(BlockStepperTest, TheTouchingShareCountsTheBeadsInAContact) {
+  // a bead resting on the still plate (in contact at every plan's start) and one in flight far above
+  // it: every bead-step of the first is active and touching, none of the second
+  const RigConfig c = listed(with_stepper(testing::quiet_rig(), RigConfig::Stepper::block));
+  DemSystem s(c);
+  const double r = c.bead_radius();
+  s.add_bead(0, 0, r, r);
+  s.add_bead(0.01, 0, 0.03, r);
+  s.beads().vz[1] = 0.5;  // m/s, up: 0.04 s aloft
+  s.run(1000);  // (the resting bead settles into its contact)
+  const FlightPlan before = s.flight_plan();
+  s.run(20000);
+  const FlightPlan& after = s.flight_plan();
+  const std::uint64_t bead_steps = after.bead_steps - before.bead_steps;
+  EXPECT_EQ(bead_steps, 2u * 20000u);
+  EXPECT_EQ(after.active_bead_steps - before.active_bead_steps, 20000u);
+  EXPECT_EQ(after.touching_bead_steps - before.touching_bead_steps, 20000u);
 }
 
 // Two beads that collide (oblique, spinning). From the same state 5 µm before contact, both paths step
@@ -90,7 +116,8 @@ TEST(BlockStepperTest, ABeadBeadCollisionEndsAsOnTheFixedPath) {
   RigConfig c = testing::quiet_rig();
   c.gravity = 0;
   const double r = c.bead_radius(), speed = 0.3;
-  const RigConfig fixed = with_stepper(c, RigConfig::Stepper::fixed), block = with_stepper(c, RigConfig::Stepper::block);
+  const RigConfig fixed = with_stepper(c, RigConfig::Stepper::fixed),
+                  block = listed(with_stepper(c, RigConfig::Stepper::block));
   for (double offset : {0.0, 0.3 * r, 1.1 * r}) {
     const PairOutcome a = collide(fixed, 5e-6, offset, false), b = collide(block, 5e-6, offset, false);
     ASSERT_EQ(a.contacts, 1u);
@@ -111,7 +138,7 @@ TEST(BlockStepperTest, ABeadBeadCollisionEndsAsOnTheFixedPath) {
   }
   c.charging.enabled = true;
   const PairOutcome a = collide(with_stepper(c, RigConfig::Stepper::fixed), 5e-6, 0.3 * r, true);
-  const PairOutcome b = collide(with_stepper(c, RigConfig::Stepper::block), 5e-6, 0.3 * r, true);
+  const PairOutcome b = collide(listed(with_stepper(c, RigConfig::Stepper::block)), 5e-6, 0.3 * r, true);
   for (int i = 0; i < 2; ++i) {
     const double moved = a.beads.charge[i] - (i == 0 ? 2e-11 : -1e-11);
     EXPECT_NE(moved, 0.0);
@@ -130,7 +157,7 @@ TEST(BlockStepperTest, APlateImpactEndsAsOnTheFixedPathAtEveryPhase) {
       std::array<Beads, 2> after;
       int k = 0;
       for (auto stepper : {RigConfig::Stepper::fixed, RigConfig::Stepper::block}) {
-        DemSystem s(with_stepper(c, stepper));
+        DemSystem s(listed(with_stepper(c, stepper)));
         ShakerDrive d = c.drive;
         d.t0 = 0;
         d.phase = phase;
@@ -158,6 +185,57 @@ TEST(BlockStepperTest, APlateImpactEndsAsOnTheFixedPathAtEveryPhase) {
       EXPECT_NE(after[0].charge[0], 0.0) << where;
     }
   }
+}
+
+// The two steppers from one settled bed as the shaking starts, until the plate throws the beads up and the
+// first plan with flights begins; `dense_steps` counts the steps before it, all in dense plans.
+struct DenseStart {
+  Beads fixed, block;
+  std::uint64_t dense_steps = 0, dense_plans = 0;
+};
+DenseStart dense_start(const RigConfig& c) {
+  DemSystem settled(c);
+  build_settled_bed(settled, c);
+  std::stringstream checkpoint;
+  settled.save(checkpoint);
+  DemSystem fixed(with_stepper(c, RigConfig::Stepper::fixed)), block(with_stepper(c, RigConfig::Stepper::block));
+  fixed.restore(checkpoint);
+  checkpoint.clear();
+  checkpoint.seekg(0);
+  block.restore(checkpoint);
+  DenseStart out;
+  for (int k = 0; k < 20000; ++k) {
+    fixed.step();
+    block.step();
+    const FlightPlan& plan = block.flight_plan();
+    if (plan.dense_plans != plan.plans) break;  // (this step began the first plan with flights)
+    out.fixed = static_cast<const DemSystem&>(fixed).beads();
+    out.block = static_cast<const DemSystem&>(block).beads();
+    out.dense_steps = block.step_count() - settled.step_count();
+    out.dense_plans = plan.dense_plans;
+  }
+  return out;
+}
+
+TEST(BlockStepperTest, ADenseBedStepsAsTheFixedPath) {
+  // a settled bed as the shaking starts: every bead rests on the plate, so the plans are dense
+  // (integration.block_dense_share) and step the whole bed as the fixed stepper does, bit for bit
+  const DenseStart mechanics = dense_start(testing::bed_rig(1e-3, 0.3, false));
+  ASSERT_GT(mechanics.dense_steps, 200u);
+  ASSERT_LT(mechanics.dense_steps, 20000u) << "the flights never began";
+  EXPECT_GT(mechanics.dense_plans, 5u);
+  EXPECT_EQ(mechanics.block.x, mechanics.fixed.x);
+  EXPECT_EQ(mechanics.block.vx, mechanics.fixed.vx);
+  EXPECT_EQ(mechanics.block.vz, mechanics.fixed.vz);
+  EXPECT_EQ(mechanics.block.wy, mechanics.fixed.wy);
+  // charging: the same positions and charges to the bit (the block stepper sums the restored bed's field one
+  // step earlier, for its plan, so the extrapolation's history differs: the beads' slight sideways
+  // velocities, ~1e-7 m/s, differ in their last digits)
+  const DenseStart charging = dense_start(testing::bed_rig(1e-3, 0.3, true));
+  ASSERT_GT(charging.dense_steps, 200u);
+  EXPECT_EQ(charging.block.x, charging.fixed.x);
+  EXPECT_EQ(charging.block.charge, charging.fixed.charge);
+  EXPECT_NE(charging.block.charge, std::vector<double>(charging.block.size(), 0.0));
 }
 
 TEST(BlockStepperTest, AVibratedBedIsDeterministicAndResumesBitForBit) {

@@ -11,7 +11,9 @@ full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shak
 764: where the charged beads press on the side wall and the step costs most), from a checkpoint that the
 bench makes once and keeps in build/bench (delete it to make it again). A prefix fixed_ or block_ chooses
 the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
-and fine_share, the share of bead-steps on the fine (1 µs) level.
+and fine_share, the share of bead-steps on the fine (1 µs) level, and touching_share, the share of
+bead-steps of beads in a contact at their plan's start (block stepper; −1 for the fixed one): a bead in
+contact stays on the fine level whatever the plan.
 """
 import argparse
 import json
@@ -174,7 +176,7 @@ def bench(args):
             # every run of every case with these beads starts from one settled bed, settled once (10^4
             # beads take minutes), which LAMMPS gets too
             ours_args += ["--settled", charged_file(beads) if charged else os.path.join(work, f"settled_{beads}.ckpt")]
-            ours, theirs, rtf, rss, errors, fine = [], [], [], [], [], []
+            ours, theirs, rtf, rss, errors, fine, touching = [], [], [], [], [], [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
                 o = run_ours(rig, beads, warm_steps * dt, timed_steps * dt,
@@ -185,6 +187,7 @@ def bench(args):
                 rtf.append(o["real_time_factor"])
                 rss.append(o["peak_rss_mb"])
                 fine.append(o["fine_share"])
+                touching.append(o["touching_share"])
                 if kind == "full":
                     errors.append(o["field_rms_error"])
                 theirs.append(run_lammps(reference, world, beads, warm_steps, timed_steps, work))
@@ -194,6 +197,8 @@ def bench(args):
                 "name": name, "beads": beads, "stepper": o["stepper"],
                 # the share of bead-steps on the fine level (1 µs); the rest are closed-form flights
                 "fine_share": round(statistics.median(fine), 4),
+                # of them, the bead-steps of beads in a contact at their plan's start (block stepper; −1: fixed)
+                "touching_share": round(statistics.median(touching), 4),
                 "ns_per_particle_step": round(statistics.median(ours), 3),
                 "lammps_ns_per_particle_step": round(statistics.median(theirs), 3),
                 "ratio_vs_lammps": round(statistics.median(ratios), 4),
