@@ -178,9 +178,10 @@ if(TRIBO_TESTS)
   add_test(NAME peer_collisions COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py)
   set_tests_properties(peer_collisions PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
-  # the same collisions on the block stepper (docs/physics.md, "Block time steps")
+  # the same collisions on the block stepper's active list (docs/physics.md, "Block time steps"; two beads
+  # are the whole bed: a dense plan would step them as the fixed stepper does)
   add_test(NAME peer_collisions_block COMMAND ${TRIBO_ENV} /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/collisions.py
-           --ours-set integration.stepper=block)
+           --ours-set integration.stepper=block --ours-set integration.block_dense_share=0)
   set_tests_properties(peer_collisions_block PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH};TRIBO_BIN=${CATKIN_DEVEL_PREFIX}/lib/tribo_rig")
   # the two steppers on those collisions, from one pre-contact state (the fixed path's a few steps before

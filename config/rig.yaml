@@ -34,7 +34,7 @@ integration:
   time_step: 1.0e-6                # s, (0, 0.001]: time step (the source's); at most a fifth of the shortest Hertz contact, warned below 6 steps per contact
   neighbour_skin: 5.0e-4           # m, (0, 0.01]: Verlet-list skin
   max_impact_speed: 0.5            # m/s, (0, 100]: largest impact speed expected, for the time-step check
-  stepper: fixed                   # fixed or block: fixed: every bead at every time step (the reference); block: a bead at the time step only while it touches something or could, else in closed-form flight
+  stepper: fixed                   # fixed or block: fixed: every bead at every time step (the reference); block: a bead at the time step only while it touches something or could, else in closed-form flight (see block_dense_share)
   block_steps: 64                  # time steps, integer in [1, 4096]: the block stepper's longest flight between two syncs of a bead, a power of two
   block_dense_share: 0.7           # [0, 1]: a block plan with at least this share of the beads active (touching something or could) steps every bead as the fixed stepper does until the plan ends, cheaper when most beads are in contact (0: never)
 bed:

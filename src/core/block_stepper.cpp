@@ -285,6 +285,7 @@ void DemSystem::begin_flights() {
     ++p.dense_plans;
   }
   p.active_beads.clear();
+  p.active_beads.reserve(n);  // (once: a dense plan, or the most active one, comes late in a run)
   p.flying.resize(n);
   DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
   for (int i = 0; i < n; ++i) {

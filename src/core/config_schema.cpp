@@ -225,7 +225,7 @@ void rig_keys(SchemaBuilder& k) {
          "largest impact speed expected, for the time-step check", TRIBO_AT(max_impact_speed));
   k.word("integration.stepper", "fixed", {"fixed", "block"},
          "fixed: every bead at every time step (the reference); block: a bead at the time step only while it "
-         "touches something or could, else in closed-form flight",
+         "touches something or could, else in closed-form flight (see block_dense_share)",
          TRIBO_AT(stepper));
   k.integer("integration.block_steps", "64", 1, 4096, "time steps",
             "the block stepper's longest flight between two syncs of a bead, a power of two", TRIBO_AT(block_steps));

@@ -82,8 +82,8 @@ struct FlightPlan {
   DriftSurvey flying_survey;             // the flying beads at `start`, for the step guards
   bool view_stale = false;               // the flying beads' entries in Beads are not at the current step
   std::uint64_t active_bead_steps = 0, bead_steps = 0, plans = 0, early_ends = 0;  // statistics
-  // the bead-steps of beads in a contact at their plan's start (statistics: the part of active_bead_steps that
-  // touches something, which the fixed 1 µs level of a contact keeps there whatever the plan)
+  // the bead-steps of beads in a contact at their plan's start, counted to the plan's end (statistics: about
+  // the part of active_bead_steps that a contact keeps on the 1 µs level whatever the plan)
   std::uint64_t touching_bead_steps = 0;
   std::uint64_t dense_plans = 0;  // the plans that stepped the whole bed
   int touching_count = 0;  // beads in a contact at `start`

@@ -319,18 +319,18 @@ bool FieldSolver::pick_rebased(const Beads& b, std::uint64_t step, bool on_clock
     total += misfit2_[i];
   }
   // the largest misfits first (of equal ones the lower index), until the rest's RMS is within half the
-  // tolerance: one partial sort of the rebase_beads + 1 largest
+  // tolerance: one partial sort of the rebase_beads largest
   const double allowed = 0.25 * L.motion_tolerance * L.motion_tolerance * double(n);
   rebased_.clear();
   if (total <= allowed) return false;
-  const std::size_t wanted = std::min(n, static_cast<std::size_t>(settings_.rebase_beads) + 1);
+  const std::size_t wanted = std::min(n, static_cast<std::size_t>(settings_.rebase_beads));
   misfit_order_.resize(n);
   std::iota(misfit_order_.begin(), misfit_order_.end(), 0);
   std::partial_sort(misfit_order_.begin(), misfit_order_.begin() + wanted, misfit_order_.end(), [&](int a, int c) {
     return misfit2_[a] > misfit2_[c] || (misfit2_[a] == misfit2_[c] && a < c);
   });
   for (std::size_t k = 0; total > allowed; ++k) {
-    if (static_cast<int>(k) >= settings_.rebase_beads) return false;
+    if (k >= wanted) return false;  // more beads than rebase_beads (or than the bed) carry it
     total -= misfit2_[misfit_order_[k]];
     rebased_.push_back(misfit_order_[k]);
   }

@@ -63,7 +63,7 @@ TEST(BlockStepperTest, TheTouchingShareCountsTheBeadsInAContact) {
   const double r = c.bead_radius();
   s.add_bead(0, 0, r, r);
   s.add_bead(0.01, 0, 0.03, r);
-  s.beads().vz[1] = 0.5;  // m/s, up: 0.04 s aloft
+  s.beads().vz[1] = 0.5;  // m/s, up: 0.14 s aloft
   s.run(1000);  // (the resting bead settles into its contact)
   const FlightPlan before = s.flight_plan();
   s.run(20000);
@@ -190,7 +190,7 @@ TEST(BlockStepperTest, APlateImpactEndsAsOnTheFixedPathAtEveryPhase) {
 // The two steppers from one settled bed as the shaking starts, until the plate throws the beads up and the
 // first plan with flights begins; `dense_steps` counts the steps before it, all in dense plans.
 struct DenseStart {
-  Beads fixed, block;
+  Beads start, fixed, block;
   std::uint64_t dense_steps = 0, dense_plans = 0;
 };
 DenseStart dense_start(const RigConfig& c) {
@@ -204,6 +204,7 @@ DenseStart dense_start(const RigConfig& c) {
   checkpoint.seekg(0);
   block.restore(checkpoint);
   DenseStart out;
+  out.start = static_cast<const DemSystem&>(settled).beads();
   for (int k = 0; k < 20000; ++k) {
     fixed.step();
     block.step();
@@ -224,10 +225,12 @@ TEST(BlockStepperTest, ADenseBedStepsAsTheFixedPath) {
   ASSERT_GT(mechanics.dense_steps, 200u);
   ASSERT_LT(mechanics.dense_steps, 20000u) << "the flights never began";
   EXPECT_GT(mechanics.dense_plans, 5u);
-  EXPECT_EQ(mechanics.block.x, mechanics.fixed.x);
-  EXPECT_EQ(mechanics.block.vx, mechanics.fixed.vx);
-  EXPECT_EQ(mechanics.block.vz, mechanics.fixed.vz);
-  EXPECT_EQ(mechanics.block.wy, mechanics.fixed.wy);
+  const Beads& b = mechanics.block;
+  const Beads& f = mechanics.fixed;
+  for (auto field : {&Beads::x, &Beads::y, &Beads::z, &Beads::vx, &Beads::vy, &Beads::vz, &Beads::wx, &Beads::wy,
+                     &Beads::wz, &Beads::fx, &Beads::fy, &Beads::fz, &Beads::tx, &Beads::ty, &Beads::tz})
+    EXPECT_EQ(b.*field, f.*field);
+  EXPECT_NE(b.z, mechanics.start.z);  // (they moved with the plate meanwhile)
   // charging: the same positions and charges to the bit (the block stepper sums the restored bed's field one
   // step earlier, for its plan, so the extrapolation's history differs: the beads' slight sideways
   // velocities, ~1e-7 m/s, differ in their last digits)
@@ -235,7 +238,7 @@ TEST(BlockStepperTest, ADenseBedStepsAsTheFixedPath) {
   ASSERT_GT(charging.dense_steps, 200u);
   EXPECT_EQ(charging.block.x, charging.fixed.x);
   EXPECT_EQ(charging.block.charge, charging.fixed.charge);
-  EXPECT_NE(charging.block.charge, std::vector<double>(charging.block.size(), 0.0));
+  EXPECT_NE(charging.block.charge, charging.start.charge);  // (charge moved at the contacts meanwhile)
 }
 
 TEST(BlockStepperTest, AVibratedBedIsDeterministicAndResumesBitForBit) {

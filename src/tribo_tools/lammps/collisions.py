@@ -199,10 +199,12 @@ def compare(args):
                     raise UserError(f"{name}: no contact in {steps} steps")
                 takeover = max(0, contact - 5)
                 first = path[steps]
-                second = ours_final(work, rig, world, states, steps, shaken, gravity,
-                                    args.ours_set + ["integration.stepper=block"], ["--fixed-until", str(takeover)])
-                from_file = ours_final(work, rig, world, states, steps, shaken, gravity,
-                                       args.ours_set + ["integration.stepper=block"])
+                # (the active list's kernels: a collision of two beads is all of its bed, and with dense plans
+                # the block stepper would step it as the fixed one does)
+                block = args.ours_set + ["integration.stepper=block", "integration.block_dense_share=0"]
+                second = ours_final(work, rig, world, states, steps, shaken, gravity, block,
+                                    ["--fixed-until", str(takeover)])
+                from_file = ours_final(work, rig, world, states, steps, shaken, gravity, block)
                 rel_file = difference(rig, first, from_file) / speed
             else:
                 first = lammps_final(work, rig, world, peer_text, states, steps, shaken, gravity)
