@@ -214,15 +214,15 @@ void DemSystem::begin_flights() {
     for (int k = 0; k < pairs; ++k)
       if (area[k] != 0) touching[neighbours_.owner[k]] = touching[neighbours_.neighbour[k]] = 1;
   }
-  p.touching_count = 0;
-  for (int i = 0; i < n; ++i) p.touching_count += touching[i];
   std::vector<double>& v_bound = p.v_bound;
   std::vector<double>& a_bound = p.a_bound;
   v_bound.resize(n);
   a_bound.resize(n);
   double v_max = 0, a_max = 0;
+  p.touching_count = 0;
   for (int i = 0; i < n; ++i) {
     const double v = norm(b.vx[i], b.vy[i], b.vz[i]);
+    p.touching_count += touching[i];
     if (touching[i]) {
       v_bound[i] = 2 * v + 2 * plate_speed;
       const double q_over_m = std::fabs(b.charge[i]) * b.inv_mass[i];
@@ -278,7 +278,7 @@ void DemSystem::begin_flights() {
   // whose whole-bed loops cost less than the active list's; the plan still ends at `end`, where the next
   // one decides again
   int active_count = 0;
-  for (int i = 0; i < n; ++i) active_count += p.active[i] != 0;
+  for (int i = 0; i < n; ++i) active_count += p.active[i];
   p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
   if (p.dense) {
     std::fill(p.active.begin(), p.active.end(), 1);
@@ -356,10 +356,7 @@ void DemSystem::step_block() {
   if (!plan_.valid) begin_flights();
   if (plan_.dense) {  // the whole bed, as the fixed stepper steps it, to the plan's end
     step_fixed();
-    const std::uint64_t n = beads_.size();
-    plan_.active_bead_steps += n;
-    plan_.touching_bead_steps += static_cast<std::uint64_t>(plan_.touching_count);
-    plan_.bead_steps += n;
+    plan_.count_step(beads_.size(), beads_.size());
     if (steps_ >= plan_.end) plan_.valid = false;
     return;
   }
@@ -402,9 +399,7 @@ void DemSystem::step_block() {
   survey_step_ = steps_;
   time_ += dt_;
   plate_ = shaker_.at(time_);  // §3: the box moves with the plate
-  plan_.active_bead_steps += static_cast<std::uint64_t>(na);
-  plan_.touching_bead_steps += static_cast<std::uint64_t>(plan_.touching_count);
-  plan_.bead_steps += b.size();
+  plan_.count_step(static_cast<std::size_t>(na), b.size());
   plan_.view_stale = na < static_cast<int>(b.size());
   // §4: the field's extrapolation holds while the beads follow it; once the active beads have left it
   // (an impact reverses a bead within a few steps), the fixed path would sum the field anew at this step,

@@ -90,6 +90,13 @@ struct FlightPlan {
   std::uint64_t field_ends = 0;  // the early ends because active beads left the field's extrapolation
   std::uint64_t field_rebases = 0;  // the times a few active beads were re-based in the field instead
   std::uint64_t flight_restarts = 0;  // the times the flights restarted under a changed field
+
+  // the statistics of one step of the bed's `beads`, `active` of them on the fine level
+  void count_step(std::size_t active, std::size_t beads) {
+    active_bead_steps += active;
+    touching_bead_steps += static_cast<std::uint64_t>(touching_count);
+    bead_steps += beads;
+  }
 };
 
 class DemSystem {

@@ -196,13 +196,8 @@ struct DenseStart {
 DenseStart dense_start(const RigConfig& c) {
   DemSystem settled(c);
   build_settled_bed(settled, c);
-  std::stringstream checkpoint;
-  settled.save(checkpoint);
   DemSystem fixed(with_stepper(c, RigConfig::Stepper::fixed)), block(with_stepper(c, RigConfig::Stepper::block));
-  fixed.restore(checkpoint);
-  checkpoint.clear();
-  checkpoint.seekg(0);
-  block.restore(checkpoint);
+  testing::restore_each(settled, {&fixed, &block});
   DenseStart out;
   out.start = static_cast<const DemSystem&>(settled).beads();
   for (int k = 0; k < 20000; ++k) {
@@ -287,20 +282,13 @@ TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
   // the 8 g bed: from 256 beads on the field's sums are split over the two threads
   // (settled once: both start from its checkpoint)
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
-  std::stringstream checkpoint;
-  {
-    DemSystem settled(c);
-    build_settled_bed(settled, c);
-    settled.save(checkpoint);
-  }
+  DemSystem settled(c);
+  build_settled_bed(settled, c);
   c.charging.field.threads = 1;
   DemSystem one(c);
   c.charging.field.threads = 2;
   DemSystem two(c);
-  one.restore(checkpoint);
-  checkpoint.clear();
-  checkpoint.seekg(0);
-  two.restore(checkpoint);
+  testing::restore_each(settled, {&one, &two});
   ASSERT_GE(one.beads().size(), 256u);
   ASSERT_EQ(one.beads().x, two.beads().x);
   one.run(30000);

@@ -1,6 +1,9 @@
 // Small rigs for the law-by-law tests: the default configuration with what a test changes.
 #pragma once
 
+#include <initializer_list>
+#include <sstream>
+
 #include "core/bed.h"
 #include "core/config.h"
 #include "core/dem.h"
@@ -31,6 +34,18 @@ inline DemSystem settled_charging_bed_8g(int split_beads, RigConfig::Stepper ste
   DemSystem s(c);
   build_settled_bed(s, c);
   return s;
+}
+
+// Each of `into` takes the state of `from` through one checkpoint: systems of other settings (stepper,
+// threads) continue one bed.
+inline void restore_each(const DemSystem& from, std::initializer_list<DemSystem*> into) {
+  std::stringstream checkpoint;
+  from.save(checkpoint);
+  for (DemSystem* s : into) {
+    checkpoint.clear();
+    checkpoint.seekg(0);
+    s->restore(checkpoint);
+  }
 }
 
 // Steps until `done()` or `max_time` s of sim time; returns whether done() became true.
