@@ -49,43 +49,92 @@ void direct_field(const Beads& b, double* ex, double* ey, double* ez, std::size_
   lane_sum<double, 8>(b.x.data(), b.y.data(), b.z.data(), b.charge.data(), b.size(), ex, ey, ez, first, last);
 }
 
+namespace {
+
+// 1/r³ of a pair that counts, 0 of one that does not (r = 0: a bead itself, or a spare entry at bead 0's
+// place), branch-free
+inline float inverse_cube(float r2, bool counts) {
+  const float safe = counts ? r2 : 1.0f;
+  return counts ? 1.0f / (safe * std::sqrt(safe)) : 0.0f;
+}
+
+// the lanes of a row, summed in a fixed order
+inline void add_lanes(const float* sx, const float* sy, const float* sz, double& x, double& y, double& z) {
+  double tx = 0, ty = 0, tz = 0;
+  for (std::size_t l = 0; l < kPairLanes; ++l) {
+    tx += sx[l];
+    ty += sy[l];
+    tz += sz[l];
+  }
+  x = tx;
+  y = ty;
+  z = tz;
+}
+
+}  // namespace
+
+// Rows two at a time (i and k = i + 1): each j's position and charge loaded once for both, its column
+// taking row i's term, then row k's, as row by row. Blocks of j are aligned on multiples of kPairLanes
+// (lane l takes the j = l mod kPairLanes), so only the first block of a row needs the mask j > i; the
+// others run on r² > 0 alone, the spare entries past n adding nothing (q = 0). (The index mask in every
+// block cost a third of the loop's time.) The same sums as one row at a time, in the same order.
 void pair_rows_single(const float* __restrict x, const float* __restrict y, const float* __restrict z,
                       const float* __restrict q, std::size_t n, std::size_t first, std::size_t last,
                       double* __restrict row_x, double* __restrict row_y, double* __restrict row_z,
                       float* __restrict column_x, float* __restrict column_y, float* __restrict column_z) {
-  for (std::size_t i = first; i < last; ++i) {
+  std::size_t i = first;
+  for (; i + 1 < last; i += 2) {
+    const std::size_t k = i + 1;
     const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
+    const float xk = x[k], yk = y[k], zk = z[k], qk = q[k];
     float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
-    // the pairs (i, j > i), in blocks of kPairLanes from j = i + 1; the last block runs whole, its lanes
-    // past n masked (the arrays' spare entries), since a scalar remainder would cost more than the block
-    const std::size_t begin = i + 1, count = n - begin;
-    const float *xs = x + begin, *ys = y + begin, *zs = z + begin, *qs = q + begin;
-    float *cx = column_x + begin, *cy = column_y + begin, *cz = column_z + begin;
-    for (std::size_t j0 = 0; j0 < count; j0 += kPairLanes)
+    float tx[kPairLanes] = {}, ty[kPairLanes] = {}, tz[kPairLanes] = {};
+    auto block = [&](std::size_t j0, bool first_block) __attribute__((always_inline)) {
       for (std::size_t l = 0; l < kPairLanes; ++l) {
         const std::size_t j = j0 + l;
-        const float dx = xi - xs[j], dy = yi - ys[j], dz = zi - zs[j];
+        const float xj = x[j], yj = y[j], zj = z[j], qj = q[j];
+        const float dx = xi - xj, dy = yi - yj, dz = zi - zj;  // i's pair
         const float r2 = dx * dx + dy * dy + dz * dz;
-        const bool in = (j < count) & (r2 > 0.0f);  // no &&: a branch would stop the vectoriser
-        const float safe = in ? r2 : 1.0f;
-        const float inv_r3 = in ? 1.0f / (safe * std::sqrt(safe)) : 0.0f;
-        const float wj = qs[j] * inv_r3, wi = qi * inv_r3;
+        const float w = inverse_cube(r2, (!first_block | (j > i)) & (r2 > 0.0f));  // no &&: no branch
+        const float ex = xk - xj, ey = yk - yj, ez = zk - zj;  // k's pair
+        const float s2 = ex * ex + ey * ey + ez * ez;
+        const float v = inverse_cube(s2, (!first_block | (j > k)) & (s2 > 0.0f));
+        const float wj = qj * w, wi = qi * w, vj = qj * v, vk = qk * v;
         sx[l] += wj * dx;
         sy[l] += wj * dy;
         sz[l] += wj * dz;
-        cx[j] -= wi * dx;  // i's field at j: −q_i (x_i − x_j)/r³
-        cy[j] -= wi * dy;
-        cz[j] -= wi * dz;
+        tx[l] += vj * ex;
+        ty[l] += vj * ey;
+        tz[l] += vj * ez;
+        column_x[j] = (column_x[j] - wi * dx) - vk * ex;  // i's field at j: −q_i (x_i − x_j)/r³
+        column_y[j] = (column_y[j] - wi * dy) - vk * ey;
+        column_z[j] = (column_z[j] - wi * dz) - vk * ez;
       }
-    double tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = 0; l < kPairLanes; ++l) {
-      tx += sx[l];
-      ty += sy[l];
-      tz += sz[l];
-    }
-    row_x[i] = tx;
-    row_y[i] = ty;
-    row_z[i] = tz;
+    };
+    const std::size_t start = (i + 1) / kPairLanes * kPairLanes;
+    block(start, true);
+    for (std::size_t j0 = start + kPairLanes; j0 < n; j0 += kPairLanes) block(j0, false);
+    add_lanes(sx, sy, sz, row_x[i], row_y[i], row_z[i]);
+    add_lanes(tx, ty, tz, row_x[k], row_y[k], row_z[k]);
+  }
+  if (i < last) {  // an odd row out, alone
+    const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
+    float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
+    for (std::size_t j0 = (i + 1) / kPairLanes * kPairLanes; j0 < n; j0 += kPairLanes)
+      for (std::size_t l = 0; l < kPairLanes; ++l) {
+        const std::size_t j = j0 + l;
+        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        const float r2 = dx * dx + dy * dy + dz * dz;
+        const float w = inverse_cube(r2, (j > i) & (r2 > 0.0f));
+        const float wj = q[j] * w, wi = qi * w;
+        sx[l] += wj * dx;
+        sy[l] += wj * dy;
+        sz[l] += wj * dz;
+        column_x[j] -= wi * dx;
+        column_y[j] -= wi * dy;
+        column_z[j] -= wi * dz;
+      }
+    add_lanes(sx, sy, sz, row_x[i], row_y[i], row_z[i]);
   }
 }
 

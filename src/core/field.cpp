@@ -152,7 +152,7 @@ void run_pairs(void* context) {
 
 void FieldSolver::load_single(const Beads& b) {
   const std::size_t n = b.size();
-  // (the sums' spare entries past n: zero, masked)
+  // (the sums' spare entries past n: zero, so that they add nothing)
   for (auto* v : {&single_x_, &single_y_, &single_z_, &single_q_}) v->assign(n + kPairLanes, 0.0f);
   // positions relative to the first bead: single precision keeps ~1e-9 m near the bed, not near the origin
   const double ox = n ? b.x[0] : 0, oy = n ? b.y[0] : 0, oz = n ? b.z[0] : 0;

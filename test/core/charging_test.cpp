@@ -222,24 +222,38 @@ TEST(FieldTest, DirectSumMatchesCoulombsLawForTwoCharges) {
   EXPECT_EQ(ey[0], 0.0);
 }
 
+// 764 charged beads in a 30 mm cube, and the same in the pair sum's float arrays (charges × 1e10, the
+// kPairLanes spare entries zero)
+struct PairSumInput {
+  Beads beads;
+  std::vector<float> x, y, z, q;
+};
+PairSumInput random_pair_sum_input() {
+  PairSumInput in;
+  Random rng(3);
+  for (int i = 0; i < 764; ++i) {
+    in.beads.add(0.03 * rng.uniform(), 0.03 * rng.uniform(), 0.03 * rng.uniform(), 1e-3, 2500);
+    in.beads.charge.back() = 1e-10 * (rng.uniform() < 0.7 ? rng.uniform() : -rng.uniform());
+  }
+  const std::size_t n = in.beads.size(), padded = n + kPairLanes;
+  for (auto* v : {&in.x, &in.y, &in.z, &in.q}) v->assign(padded, 0.f);
+  for (std::size_t i = 0; i < n; ++i) {
+    in.x[i] = float(in.beads.x[i]);
+    in.y[i] = float(in.beads.y[i]);
+    in.z[i] = float(in.beads.z[i]);
+    in.q[i] = float(in.beads.charge[i] * 1e10);
+  }
+  return in;
+}
+
 TEST(FieldTest, TheSinglePrecisionPairSumIsTheDirectSum) {
   // the production path's all-pairs sum takes each pair once in single precision, in two parts (rows
   // 0..s and s..n) with a column each: against the double-precision direct sum, on 764 charged beads in
   // a 30 mm cube (the rounding of float, ~1e-6 of |E|, far below docs/model.md's 1e-3)
-  Random rng(3);
-  Beads b;
-  for (int i = 0; i < 764; ++i) {
-    b.add(0.03 * rng.uniform(), 0.03 * rng.uniform(), 0.03 * rng.uniform(), 1e-3, 2500);
-    b.charge.back() = 1e-10 * (rng.uniform() < 0.7 ? rng.uniform() : -rng.uniform());
-  }
+  const PairSumInput in = random_pair_sum_input();
+  const Beads& b = in.beads;
+  const std::vector<float>&x = in.x, &y = in.y, &z = in.z, &q = in.q;
   const std::size_t n = b.size(), padded = n + kPairLanes;
-  std::vector<float> x(padded, 0.f), y(padded, 0.f), z(padded, 0.f), q(padded, 0.f);
-  for (std::size_t i = 0; i < n; ++i) {
-    x[i] = float(b.x[i]);
-    y[i] = float(b.y[i]);
-    z[i] = float(b.z[i]);
-    q[i] = float(b.charge[i] * 1e10);
-  }
   std::vector<double> rx(n), ry(n), rz(n), ex(n), ey(n), ez(n);
   std::vector<float> ax(padded, 0.f), ay(padded, 0.f), az(padded, 0.f), bx(padded, 0.f), by(padded, 0.f),
       bz(padded, 0.f);
@@ -260,6 +274,34 @@ TEST(FieldTest, TheSinglePrecisionPairSumIsTheDirectSum) {
   EXPECT_LE(error.rms_relative, 1e-5);
   EXPECT_GT(error.rms_relative, 0.0);  // (it is the float sum, not the double one)
   RecordProperty("rms_error", std::to_string(error.rms_relative));
+}
+
+TEST(FieldTest, ThePairSumTakesRowsTwoAtATimeAsOneByOne) {
+  // the kernel takes rows in twos, each j loaded once for both: the very sums, bit for bit, of one row
+  // at a time (an odd row out goes alone), rows and columns
+  const PairSumInput in = random_pair_sum_input();
+  const std::size_t n = in.beads.size(), padded = n + kPairLanes;
+  auto sum = [&](bool one_by_one, std::vector<double>& row, std::vector<float>& column) {
+    row.assign(3 * n, 0.0);
+    column.assign(3 * padded, 0.f);
+    const std::size_t parts = one_by_one ? n : 1;
+    for (std::size_t p = 0; p < parts; ++p) {
+      const std::size_t first = one_by_one ? p : 0, last = one_by_one ? p + 1 : n;
+      pair_rows_single(in.x.data(), in.y.data(), in.z.data(), in.q.data(), n, first, last, row.data(),
+                       row.data() + n, row.data() + 2 * n, column.data(), column.data() + padded,
+                       column.data() + 2 * padded);
+    }
+  };
+  std::vector<double> rows_two, rows_one;
+  std::vector<float> columns_two, columns_one;
+  sum(false, rows_two, columns_two);
+  sum(true, rows_one, columns_one);
+  EXPECT_EQ(rows_two, rows_one);
+  for (std::size_t axis = 0; axis < 3; ++axis) {  // (the spare entries past n are scratch)
+    const auto two = columns_two.begin() + axis * padded, one = columns_one.begin() + axis * padded;
+    EXPECT_TRUE(std::equal(two, two + n, one)) << "axis " << axis;
+  }
+  EXPECT_NE(rows_two[n / 2], 0.0);
 }
 
 // A settled bed (charging on, not yet vibrated) of `bed_mass` kg.
