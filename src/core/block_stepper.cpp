@@ -98,25 +98,31 @@ void DemSystem::sync_view() const {
 
 namespace {
 
-// One axis of the flights' restart (restart_flights): each flying bead's closed form from its state now,
-// its acceleration taking q/m of the change of the field it follows, its rate the field's new slope.
-// Branch-free over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask of
-// doubles, not of chars).
+// One axis of the flights' restart (restart_flights): each flying bead brought to now on its closed form
+// (as sync_view brings it, written to the beads' view too), then a closed form from there, its
+// acceleration taking q/m of the change of the field it follows, its rate the field's new slope. One pass,
+// branch-free over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask
+// of doubles, not of chars).
 void restart_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict q_over_m,
                   double held_steps, double inv_dt, const double* __restrict base, const double* __restrict slope,
-                  double steps, const double* __restrict position, const double* __restrict velocity,
-                  double tau, double* __restrict x0, double* __restrict v0, double* __restrict a0,
-                  double* __restrict jerk, double* __restrict e0, double* __restrict held_slope) {
+                  double steps, double tau, double* __restrict position, double* __restrict velocity,
+                  double* __restrict x0, double* __restrict v0, double* __restrict a0, double* __restrict jerk,
+                  double* __restrict e0, double* __restrict held_slope) {
+  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
   for (std::size_t i = 0; i < n; ++i) {
     const bool flying = flying_mask[i] != 0;
+    const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3;
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2;
     const double e = base[i] + steps * slope[i];
     const double held = e0[i] + held_steps * held_slope[i];
     const double k = q_over_m[i];
     const double a = a0[i] + jerk[i] * tau + k * (e - held);
+    position[i] = flying ? x : position[i];
+    velocity[i] = flying ? v : velocity[i];
     a0[i] = flying ? a : a0[i];
     jerk[i] = flying ? k * slope[i] * inv_dt : jerk[i];
-    x0[i] = flying ? position[i] : x0[i];
-    v0[i] = flying ? velocity[i] : v0[i];
+    x0[i] = flying ? x : x0[i];
+    v0[i] = flying ? v : v0[i];
     e0[i] = flying ? e : e0[i];
     held_slope[i] = flying ? slope[i] : held_slope[i];
   }
@@ -127,23 +133,23 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
 void DemSystem::restart_flights() {
   const FieldSolver::Linear field = field_.linear(steps_);
   if (!field.base_x) return;
-  sync_view();  // the flights' state now
   Beads& b = beads_;
   FlightPlan& p = plan_;
   const std::size_t n = b.size();
   const double held_steps = double(steps_ - p.flights_start), tau = held_steps * dt_, inv_dt = 1 / dt_;
   const double* flying = p.flying.data();
   restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_x, field.slope_x, field.steps,
-               b.x.data(), b.vx.data(), tau, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
+               tau, b.x.data(), b.vx.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
                p.field_slope_x.data());
   restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_y, field.slope_y, field.steps,
-               b.y.data(), b.vy.data(), tau, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
+               tau, b.y.data(), b.vy.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
                p.field_slope_y.data());
   restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_z, field.slope_z, field.steps,
-               b.z.data(), b.vz.data(), tau, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
+               tau, b.z.data(), b.vz.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
                p.field_slope_z.data());
   p.flights_start = steps_;
   p.field_version = field_.changes();
+  p.view_stale = false;  // (the restart brought every flight to now in the view)
   ++p.flight_restarts;
 }
 
