@@ -469,16 +469,48 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
   ++moved_sources_;
 }
 
+namespace {
+
+constexpr std::size_t kMovedBlock = 8;
+
+// whether a charge of a block of kMovedBlock beads moved by the threshold since either level's sum. In
+// lanes: a count and |, not a bool and ||, and not inlined (inlined, GCC 12 takes it bead by bead again).
+__attribute__((noinline)) int moved_in_block(const double* __restrict q, const double* __restrict held_far,
+                                             const double* __restrict held_near, double threshold) {
+  int moved = 0;
+  for (std::size_t l = 0; l < kMovedBlock; ++l)
+    moved += (std::fabs(q[l] - held_far[l]) >= threshold) | (std::fabs(q[l] - held_near[l]) >= threshold);
+  return moved;
+}
+
+}  // namespace
+
 void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   const std::size_t n = b.size();
   if (far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
   const double* __restrict q = b.charge.data();
+  // Σ|q| in kLanes partial sums, added in a fixed order (one chain of n dependent adds was half of
+  // this function's time at 764 beads)
+  constexpr std::size_t kLanes = 8;
+  double lane[kLanes] = {};
+  const std::size_t blocked = n - n % kLanes;
+  for (std::size_t i0 = 0; i0 < blocked; i0 += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) lane[l] += std::fabs(q[i0 + l]);
+  for (std::size_t i = blocked; i < n; ++i) lane[i - blocked] += std::fabs(q[i]);
   double total = 0;
-  for (std::size_t i = 0; i < n; ++i) total += std::fabs(q[i]);
+  for (double t : lane) total += t;
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
   moved_threshold_ = threshold;
-  for (std::size_t j = 0; j < n; ++j) add_if_moved(b, j, threshold, step);
+  // the beads whose charge moved by the threshold: a block of beads looked at as one (most steps, none
+  // moved), each bead of a block that has one
+  const double* __restrict held_far = far_.held_q.data();
+  const double* __restrict held_near = split_ ? near_.held_q.data() : held_far;
+  for (std::size_t j0 = 0; j0 < n; j0 += kMovedBlock) {
+    const std::size_t end = std::min(n, j0 + kMovedBlock);
+    if (end - j0 < kMovedBlock || moved_in_block(q + j0, held_far + j0, held_near + j0, threshold))
+      for (std::size_t j = j0; j < end; ++j) add_if_moved(b, j, threshold, step);
+  }
 }
 
 void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, std::uint64_t step) {
