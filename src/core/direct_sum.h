@@ -18,9 +18,9 @@ void direct_field(const Beads& beads, double* ex, double* ey, double* ez);
 // costs one evaluation where the direct sum takes two. For rows i = first..last, each pair (i, j > i)
 // adds q_j (x_i − x_j)/r³ to row_i (kPairLanes lanes, summed in a fixed order) and −q_i (x_i − x_j)/r³
 // to column_j (accumulated): then Σ_j≠i q_j (x_i − x_j)/r³ = row_i + every part's column_i. No factor k.
-// Positions and charges come in as float arrays of n beads plus kPairLanes spare entries (charges 0,
-// positions finite: they add nothing), the columns with the same spare entries (scratch), zero before the
-// first part.
+// Positions and charges come in as float arrays of n beads plus kPairLanes spare entries (charge 0, at a
+// bead's place or clear of every bead: they add nothing), the columns with the same spare entries
+// (scratch), zero before the first part.
 constexpr std::size_t kPairLanes = 16;
 void pair_rows_single(const float* x, const float* y, const float* z, const float* q, std::size_t n,
                       std::size_t first, std::size_t last, double* row_x, double* row_y, double* row_z,

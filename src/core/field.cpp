@@ -504,8 +504,8 @@ void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   moved_threshold_ = threshold;
   // the beads whose charge moved by the threshold: a block of beads looked at as one (most steps, none
   // moved), each bead of a block that has one
-  const double* __restrict held_far = far_.held_q.data();
-  const double* __restrict held_near = split_ ? near_.held_q.data() : held_far;
+  const double* held_far = far_.held_q.data();  // (add_if_moved writes them: no __restrict here)
+  const double* held_near = split_ ? near_.held_q.data() : held_far;
   for (std::size_t j0 = 0; j0 < n; j0 += kMovedBlock) {
     const std::size_t end = std::min(n, j0 + kMovedBlock);
     if (end - j0 < kMovedBlock || moved_in_block(q + j0, held_far + j0, held_near + j0, threshold))

@@ -278,30 +278,36 @@ TEST(FieldTest, TheSinglePrecisionPairSumIsTheDirectSum) {
 
 TEST(FieldTest, ThePairSumTakesRowsTwoAtATimeAsOneByOne) {
   // the kernel takes rows in twos, each j loaded once for both: the very sums, bit for bit, of one row
-  // at a time (an odd row out goes alone), rows and columns
+  // at a time (an odd row out goes alone), rows and columns; over all rows, and in the two parts the
+  // threads take (the second from an odd row: pair_split(764) = 223), here into the same columns
   const PairSumInput in = random_pair_sum_input();
-  const std::size_t n = in.beads.size(), padded = n + kPairLanes;
-  auto sum = [&](bool one_by_one, std::vector<double>& row, std::vector<float>& column) {
+  const std::size_t n = in.beads.size(), padded = n + kPairLanes, split = pair_split(n);
+  ASSERT_EQ(split % 2, 1u);
+  auto sum = [&](const std::vector<std::size_t>& bounds, std::vector<double>& row, std::vector<float>& column) {
     row.assign(3 * n, 0.0);
     column.assign(3 * padded, 0.f);
-    const std::size_t parts = one_by_one ? n : 1;
-    for (std::size_t p = 0; p < parts; ++p) {
-      const std::size_t first = one_by_one ? p : 0, last = one_by_one ? p + 1 : n;
-      pair_rows_single(in.x.data(), in.y.data(), in.z.data(), in.q.data(), n, first, last, row.data(),
-                       row.data() + n, row.data() + 2 * n, column.data(), column.data() + padded,
+    for (std::size_t p = 0; p + 1 < bounds.size(); ++p)
+      pair_rows_single(in.x.data(), in.y.data(), in.z.data(), in.q.data(), n, bounds[p], bounds[p + 1],
+                       row.data(), row.data() + n, row.data() + 2 * n, column.data(), column.data() + padded,
                        column.data() + 2 * padded);
-    }
   };
-  std::vector<double> rows_two, rows_one;
-  std::vector<float> columns_two, columns_one;
-  sum(false, rows_two, columns_two);
-  sum(true, rows_one, columns_one);
-  EXPECT_EQ(rows_two, rows_one);
-  for (std::size_t axis = 0; axis < 3; ++axis) {  // (the spare entries past n are scratch)
-    const auto two = columns_two.begin() + axis * padded, one = columns_one.begin() + axis * padded;
-    EXPECT_TRUE(std::equal(two, two + n, one)) << "axis " << axis;
+  std::vector<std::size_t> rows_one_by_one;
+  for (std::size_t i = 0; i <= n; ++i) rows_one_by_one.push_back(i);
+  std::vector<double> rows_one;
+  std::vector<float> columns_one;
+  sum(rows_one_by_one, rows_one, columns_one);
+  EXPECT_NE(rows_one[n / 2], 0.0);
+  const std::vector<std::vector<std::size_t>> splits = {{0, n}, {0, split, n}};
+  for (const std::vector<std::size_t>& bounds : splits) {
+    std::vector<double> rows;
+    std::vector<float> columns;
+    sum(bounds, rows, columns);
+    EXPECT_EQ(rows, rows_one) << bounds.size() - 1 << " part(s)";
+    for (std::size_t axis = 0; axis < 3; ++axis) {  // (the spare entries past n are scratch)
+      const auto two = columns.begin() + axis * padded, one = columns_one.begin() + axis * padded;
+      EXPECT_TRUE(std::equal(two, two + n, one)) << bounds.size() - 1 << " part(s), axis " << axis;
+    }
   }
-  EXPECT_NE(rows_two[n / 2], 0.0);
 }
 
 // A settled bed (charging on, not yet vibrated) of `bed_mass` kg.
