@@ -163,12 +163,6 @@ void DemSystem::begin_flights() {
   const int n = static_cast<int>(b.size());
   FlightPlan& p = plan_;
   p.active.assign(n, 0);
-  p.x0.assign(b.x.begin(), b.x.end());
-  p.y0.assign(b.y.begin(), b.y.end());
-  p.z0.assign(b.z.begin(), b.z.end());
-  p.vx0.assign(b.vx.begin(), b.vx.end());
-  p.vy0.assign(b.vy.begin(), b.vy.end());
-  p.vz0.assign(b.vz.begin(), b.vz.end());
   p.ax.resize(n);
   p.ay.resize(n);
   p.az.resize(n);
@@ -178,9 +172,6 @@ void DemSystem::begin_flights() {
   if (charging_) {
     p.q_over_m.resize(n);  // (a flying bead's charge does not change in flight)
     for (int i = 0; i < n; ++i) p.q_over_m[i] = b.charge[i] * b.inv_mass[i];
-    p.ex0.assign(field_.ex.begin(), field_.ex.end());
-    p.ey0.assign(field_.ey.begin(), field_.ey.end());
-    p.ez0.assign(field_.ez.begin(), field_.ez.end());
   }
   p.reach.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -286,12 +277,28 @@ void DemSystem::begin_flights() {
   int active_count = 0;
   for (int i = 0; i < n; ++i) active_count += p.active[i];
   p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
-  if (p.dense) {
+  p.active_beads.clear();
+  p.active_beads.reserve(n);  // (once: the most active plan may come late in a run)
+  p.valid = true;
+  p.view_stale = false;
+  ++p.plans;
+  if (p.dense) {  // no flights: their start, the active list and the survey are not needed
     std::fill(p.active.begin(), p.active.end(), 1);
     ++p.dense_plans;
+    return;
   }
-  p.active_beads.clear();
-  p.active_beads.reserve(n);  // (once: a dense plan, or the most active one, comes late in a run)
+  // the flights' start: every bead as it is now, in the field it is in
+  p.x0.assign(b.x.begin(), b.x.end());
+  p.y0.assign(b.y.begin(), b.y.end());
+  p.z0.assign(b.z.begin(), b.z.end());
+  p.vx0.assign(b.vx.begin(), b.vx.end());
+  p.vy0.assign(b.vy.begin(), b.vy.end());
+  p.vz0.assign(b.vz.begin(), b.vz.end());
+  if (charging_) {
+    p.ex0.assign(field_.ex.begin(), field_.ex.end());
+    p.ey0.assign(field_.ey.begin(), field_.ey.end());
+    p.ez0.assign(field_.ez.begin(), field_.ez.end());
+  }
   p.flying.resize(n);
   DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
   for (int i = 0; i < n; ++i) {
@@ -306,9 +313,6 @@ void DemSystem::begin_flights() {
     flying.r2_max = std::max(flying.r2_max, b.x[i] * b.x[i] + b.y[i] * b.y[i]);
   }
   p.flying_survey = flying;
-  p.valid = true;
-  p.view_stale = false;
-  ++p.plans;
 }
 
 void DemSystem::active_forces() {
