@@ -1,5 +1,5 @@
 // shaker: signal generator + amplifier + shaker + laser sensor (docs/rig.md). Owns the motion law: publishes
-// shaker/drive (latched) whenever it changes, and shaker/state (the laser sensor) at output.shaker_state_rate
+// shaker/drive (latched) whenever it changes, and shaker/state (the laser sensor, latched) at output.shaker_state_rate
 // in sim time; refuses a command outside the envelope, or with NaN, negative or zero values, with the
 // reason, leaving the drive as it was. Health on /diagnostics.
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -66,7 +66,8 @@ class ShakerNode {
     shaker_.emplace(config, lead, static_cast<unsigned>(config.seed) + 17u);
     // a queue, not 1: a client commanding at 1 kHz must not have a drive dropped on its way (test/ros/load.test)
     drive_pub_ = nh.advertise<tribo_rig::ShakerDrive>("shaker/drive", 10000, true);
-    state_pub_ = nh.advertise<tribo_rig::ShakerState>(kShakerStateTopic, 1000);
+    // latched: a subscriber that connects late (the simulator's lockstep) gets the last sample at once
+    state_pub_ = nh.advertise<tribo_rig::ShakerState>(kShakerStateTopic, 1000, true);
     clock_sub_ = nh.subscribe("/clock", 100, &ShakerNode::on_clock, this);
     set_srv_ = nh.advertiseService("shaker/set_drive", &ShakerNode::on_set_drive, this);
     start_srv_ = nh.advertiseService("shaker/start", &ShakerNode::on_start, this);

@@ -292,6 +292,9 @@ class Simulator {
     while (ros::ok()) {
       std::string missing;
       if (wait_for_shaker_ && !drive_seen_) missing += " shaker/drive (the shaker node)";
+      // in lockstep, a first sample too: then the shaker hears /clock and we hear it, both ways up before
+      // the first hold (else a sample sent before our connection was lost, and the hold waited 5 s for it)
+      if (lockstep_ && shaker_time_ == -INFINITY) missing += " shaker/state (the shaker's first sample)";
       // a topic named k times needs k subscribers (bed/charge: the electrometer and rosbag record)
       for (const std::string& t : wait_topics_) {
         const auto needed = static_cast<std::uint32_t>(std::count(wait_topics_.begin(), wait_topics_.end(), t));
