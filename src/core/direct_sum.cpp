@@ -73,69 +73,71 @@ inline void add_lanes(const float* sx, const float* sy, const float* sz, double&
 
 }  // namespace
 
-// Rows two at a time (i and k = i + 1): each j's position and charge loaded once for both, its column
-// taking row i's term, then row k's, as row by row. Blocks of j are aligned on multiples of kPairLanes
-// (lane l takes the j = l mod kPairLanes), so only the first block of a row needs the mask j > i; the
-// others run on r² > 0 alone, the spare entries past n adding nothing (q = 0). (The index mask in every
-// block cost a third of the loop's time.) The same sums as one row at a time, in the same order.
+namespace {
+
+// Row i, and with Two row k = i + 1 as well: each j's position and charge loaded once for both, its
+// column taking row i's term, then row k's, as row by row. Blocks of j are aligned on multiples of
+// kPairLanes (lane l takes the j = l mod kPairLanes), so only the first block of a row needs the mask
+// j > i; the others run on r² > 0 alone, the spare entries past n adding nothing (q = 0). (The index
+// mask in every block cost a third of the loop's time.) One body for both, so that a row alone (an odd
+// row out) takes the very sums it takes in a pair.
+template <bool Two>
+__attribute__((always_inline)) inline void pair_rows_from(  // (not inlined: 3% slower at 764 beads, 10% at 95)
+    const float* __restrict x, const float* __restrict y, const float* __restrict z, const float* __restrict q,
+    std::size_t n, std::size_t i, double* __restrict row_x, double* __restrict row_y, double* __restrict row_z,
+    float* __restrict column_x, float* __restrict column_y, float* __restrict column_z) {
+  const std::size_t k = i + 1;
+  const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
+  const float xk = Two ? x[k] : 0.f, yk = Two ? y[k] : 0.f, zk = Two ? z[k] : 0.f, qk = Two ? q[k] : 0.f;
+  float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
+  float tx[kPairLanes] = {}, ty[kPairLanes] = {}, tz[kPairLanes] = {};
+  auto block = [&](std::size_t j0, bool first_block) __attribute__((always_inline)) {
+    for (std::size_t l = 0; l < kPairLanes; ++l) {
+      const std::size_t j = j0 + l;
+      const float xj = x[j], yj = y[j], zj = z[j], qj = q[j];
+      const float dx = xi - xj, dy = yi - yj, dz = zi - zj;  // i's pair
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const float w = inverse_cube(r2, (!first_block | (j > i)) & (r2 > 0.0f));  // no &&: no branch
+      const float wj = qj * w, wi = qi * w;
+      sx[l] += wj * dx;
+      sy[l] += wj * dy;
+      sz[l] += wj * dz;
+      if constexpr (Two) {
+        const float ex = xk - xj, ey = yk - yj, ez = zk - zj;  // k's pair
+        const float s2 = ex * ex + ey * ey + ez * ez;
+        const float v = inverse_cube(s2, (!first_block | (j > k)) & (s2 > 0.0f));
+        const float vj = qj * v, vk = qk * v;
+        tx[l] += vj * ex;
+        ty[l] += vj * ey;
+        tz[l] += vj * ez;
+        column_x[j] = (column_x[j] - wi * dx) - vk * ex;  // i's field at j: −q_i (x_i − x_j)/r³, then k's
+        column_y[j] = (column_y[j] - wi * dy) - vk * ey;
+        column_z[j] = (column_z[j] - wi * dz) - vk * ez;
+      } else {
+        column_x[j] -= wi * dx;
+        column_y[j] -= wi * dy;
+        column_z[j] -= wi * dz;
+      }
+    }
+  };
+  const std::size_t start = (i + 1) / kPairLanes * kPairLanes;
+  block(start, true);
+  for (std::size_t j0 = start + kPairLanes; j0 < n; j0 += kPairLanes) block(j0, false);
+  add_lanes(sx, sy, sz, row_x[i], row_y[i], row_z[i]);
+  if (Two) add_lanes(tx, ty, tz, row_x[k], row_y[k], row_z[k]);
+}
+
+}  // namespace
+
+// Rows two at a time (pair_rows_from), an odd row out alone.
 void pair_rows_single(const float* __restrict x, const float* __restrict y, const float* __restrict z,
                       const float* __restrict q, std::size_t n, std::size_t first, std::size_t last,
                       double* __restrict row_x, double* __restrict row_y, double* __restrict row_z,
                       float* __restrict column_x, float* __restrict column_y, float* __restrict column_z) {
   std::size_t i = first;
-  for (; i + 1 < last; i += 2) {
-    const std::size_t k = i + 1;
-    const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
-    const float xk = x[k], yk = y[k], zk = z[k], qk = q[k];
-    float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
-    float tx[kPairLanes] = {}, ty[kPairLanes] = {}, tz[kPairLanes] = {};
-    auto block = [&](std::size_t j0, bool first_block) __attribute__((always_inline)) {
-      for (std::size_t l = 0; l < kPairLanes; ++l) {
-        const std::size_t j = j0 + l;
-        const float xj = x[j], yj = y[j], zj = z[j], qj = q[j];
-        const float dx = xi - xj, dy = yi - yj, dz = zi - zj;  // i's pair
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        const float w = inverse_cube(r2, (!first_block | (j > i)) & (r2 > 0.0f));  // no &&: no branch
-        const float ex = xk - xj, ey = yk - yj, ez = zk - zj;  // k's pair
-        const float s2 = ex * ex + ey * ey + ez * ez;
-        const float v = inverse_cube(s2, (!first_block | (j > k)) & (s2 > 0.0f));
-        const float wj = qj * w, wi = qi * w, vj = qj * v, vk = qk * v;
-        sx[l] += wj * dx;
-        sy[l] += wj * dy;
-        sz[l] += wj * dz;
-        tx[l] += vj * ex;
-        ty[l] += vj * ey;
-        tz[l] += vj * ez;
-        column_x[j] = (column_x[j] - wi * dx) - vk * ex;  // i's field at j: −q_i (x_i − x_j)/r³
-        column_y[j] = (column_y[j] - wi * dy) - vk * ey;
-        column_z[j] = (column_z[j] - wi * dz) - vk * ez;
-      }
-    };
-    const std::size_t start = (i + 1) / kPairLanes * kPairLanes;
-    block(start, true);
-    for (std::size_t j0 = start + kPairLanes; j0 < n; j0 += kPairLanes) block(j0, false);
-    add_lanes(sx, sy, sz, row_x[i], row_y[i], row_z[i]);
-    add_lanes(tx, ty, tz, row_x[k], row_y[k], row_z[k]);
-  }
-  if (i < last) {  // an odd row out, alone
-    const float xi = x[i], yi = y[i], zi = z[i], qi = q[i];
-    float sx[kPairLanes] = {}, sy[kPairLanes] = {}, sz[kPairLanes] = {};
-    for (std::size_t j0 = (i + 1) / kPairLanes * kPairLanes; j0 < n; j0 += kPairLanes)
-      for (std::size_t l = 0; l < kPairLanes; ++l) {
-        const std::size_t j = j0 + l;
-        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        const float w = inverse_cube(r2, (j > i) & (r2 > 0.0f));
-        const float wj = q[j] * w, wi = qi * w;
-        sx[l] += wj * dx;
-        sy[l] += wj * dy;
-        sz[l] += wj * dz;
-        column_x[j] -= wi * dx;
-        column_y[j] -= wi * dy;
-        column_z[j] -= wi * dz;
-      }
-    add_lanes(sx, sy, sz, row_x[i], row_y[i], row_z[i]);
-  }
+  for (; i + 1 < last; i += 2)
+    pair_rows_from<true>(x, y, z, q, n, i, row_x, row_y, row_z, column_x, column_y, column_z);
+  if (i < last) pair_rows_from<false>(x, y, z, q, n, i, row_x, row_y, row_z, column_x, column_y, column_z);
 }
 
 std::size_t pair_split(std::size_t n) {
