@@ -1,17 +1,19 @@
 """tribo_tools.lammps and the rig values it takes from config/rig.yaml: a data file written and read back
 is the same beads, digit for digit, and tribo_collide reads it so too; the rig values are the yaml's; the
-reference input's world is read from its lines, and its edits change those lines alone."""
+reference input's world is read from its lines, and its edits change those lines alone; scripts/bench's
+charged beds are made in stages that an interrupted bench resumes from."""
 import math
 import os
 import shutil
 import subprocess
 import tempfile
 import unittest
+from unittest import mock
 
 import yaml
 
 from tribo_tools import UserError
-from tribo_tools.lammps import files, peer
+from tribo_tools.lammps import bench, files, peer
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, package_root
 
@@ -152,3 +154,53 @@ class PeerInputTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class ChargedBedTest(unittest.TestCase):
+    """scripts/bench's charged beds take hours to make (the 8 g bed): they are made in stages, each kept
+    whole until the last, so that an interrupted bench resumes from the last stage made."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="charged_bed_test_")
+        self.rig = RigValues()
+        self.path = os.path.join(self.dir, "charged_95.ckpt")
+        self.settled = os.path.join(self.dir, "settled_95.ckpt")  # (settled and written by the first stage)
+        self.args = (self.rig, 95, ["--set", "bed.settle_time_max=0.2"], self.settled, self.path, 0.003, 0.001)
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_an_interrupted_making_resumes_from_the_last_stage(self):
+        real_run = subprocess.run
+        calls = []
+
+        def interrupted_at_the_second_stage(cmd, **kwargs):
+            calls.append(cmd)
+            if len(calls) == 2:
+                raise KeyboardInterrupt
+            return real_run(cmd, **kwargs)
+
+        with mock.patch.object(bench.subprocess, "run", side_effect=interrupted_at_the_second_stage):
+            with self.assertRaises(KeyboardInterrupt):
+                bench.charged_bed(*self.args)
+        stage_1, stage_2 = self.path + ".stage_1_of_3", self.path + ".stage_2_of_3"
+        self.assertTrue(os.path.exists(stage_1))
+        self.assertFalse(os.path.exists(self.path))
+        self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".tmp")], [], "a part-written stage left")
+
+        calls.clear()
+        with mock.patch.object(bench.subprocess, "run", side_effect=lambda cmd, **kw: calls.append(cmd) or real_run(cmd, **kw)):
+            bench.charged_bed(*self.args)
+        self.assertEqual(len(calls), 2, "stages 2 and 3 only")
+        self.assertEqual(calls[0][calls[0].index("--settled") + 1], stage_1)
+        self.assertEqual(calls[1][calls[1].index("--settled") + 1], stage_2)
+        self.assertEqual(sorted(os.listdir(self.dir)), ["charged_95.ckpt", "settled_95.ckpt"])
+        with open(self.path) as f:
+            f.readline(), f.readline()
+            sim_time = float(f.readline().split()[0])
+        self.assertAlmostEqual(sim_time, 3 * (0.001 + 1e-6), delta=1e-9)  # each stage: its warm-up and one step
+
+        calls.clear()
+        with mock.patch.object(bench.subprocess, "run", side_effect=lambda cmd, **kw: calls.append(cmd) or real_run(cmd, **kw)):
+            bench.charged_bed(*self.args)
+        self.assertEqual(calls, [], "a bed made once is kept")

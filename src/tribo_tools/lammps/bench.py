@@ -7,9 +7,10 @@ two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-ste
 short stretch), field_rms_error (the worst of 20 instants against the direct sum, docs/model.md §4) and
 fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
-full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking at 95 beads, 90 s at
-764: where the charged beads press on the side wall and the step costs most), from a checkpoint that the
-bench makes once and keeps in build/bench (delete it to make it again). A prefix fixed_ or block_ chooses
+full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking: where the charged beads
+press on the side wall and the step costs most), from a checkpoint that the bench makes once, in stages of
+15 s that an interrupted bench resumes from, and keeps in build/bench (delete it to make it again; the
+8 g bed's takes about 2.5 hours on this 2-core machine). A prefix fixed_ or block_ chooses
 the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
 and fine_share, the share of bead-steps on the fine (1 µs) level, and touching_share, the share of
 bead-steps of beads in a contact at their plan's start (block stepper; −1 for the fixed one): a bead in
@@ -17,6 +18,7 @@ contact stays on the fine level whatever the plan.
 """
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -28,7 +30,10 @@ from tribo_tools.lammps import peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, executable, package_root
 
-CHARGED_SECONDS = {95: 60.0, 764: 90.0}  # s of shaking with K_r = 0 before a charged case
+# s of shaking with K_r = 0 before a charged case: the 8 g bed at 60 s holds 96% of the charge it tends to
+# (Q = 9.3, 12.6, 14.2 nC/g at 15, 30, 45 s: an exponential of 19 s toward 15.5 nC/g; docs/performance.md)
+CHARGED_SECONDS = {95: 60.0, 764: 60.0}
+STAGE_SECONDS = 15.0  # s of sim time per stage of making a charged bed (each kept until the bed is made)
 CHARGED_SET = ["--set", "charging.enabled=true", "--set", "charging.relaxation_fraction=0"]
 
 # the wider cup of the 10000-bead case: a 105 g bed in the 50 mm cup would be 60 mm deep
@@ -52,19 +57,34 @@ def charged_file(beads):
     return os.path.join(package_root(), "build", "bench", f"charged_{beads}.ckpt")
 
 
-def charged_bed(rig, beads, box, settled):
-    """The charged bed of full_<beads>_charged, made once (the block stepper shakes it) and kept."""
-    path = charged_file(beads)
+def charged_bed(rig, beads, box, settled, path=None, seconds=None, stage_seconds=STAGE_SECONDS):
+    """The charged bed of full_<beads>_charged, made once (the block stepper shakes it) and kept at `path`.
+    It is made in stages of `stage_seconds`, each kept beside it until the last, so that an interrupted
+    bench (the 8 g bed takes hours) resumes from the last stage made instead of from the settled bed."""
+    path = path or charged_file(beads)
     if os.path.exists(path):
         return
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    seconds = CHARGED_SECONDS[beads]
-    log(f"charging the {beads}-bead bed for {seconds:.0f} s of sim time with K_r = 0, once (kept as {path})")
-    # its progress lines (stderr) go straight through: the 764-bead bed takes about an hour here
-    cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm", str(seconds), "--timed",
-                  "1e-3", *box, *CHARGED_SET, "--set", "integration.stepper=block", "--settled", settled, "--save",
-                  path, "--progress", "60")
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    seconds = CHARGED_SECONDS[beads] if seconds is None else seconds
+    stages = max(1, math.ceil(seconds / stage_seconds - 1e-9))
+    stage_files = [f"{path}.stage_{k}_of_{stages}" for k in range(1, stages + 1)]
+    log(f"charging the {beads}-bead bed for {seconds:g} s of sim time with K_r = 0, once (kept as {path}), "
+        f"in {stages} stages of {seconds / stages:g} s")
+    previous = settled
+    for k, stage in enumerate(stage_files, 1):
+        if not os.path.exists(stage):
+            log(f"charging stage {k}/{stages} (an interrupted bench resumes from the last stage made: {stage})")
+            # its progress lines (stderr) go straight through; written to .tmp, then renamed: a stage file is whole
+            cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm",
+                          str(seconds / stages), "--timed", "1e-6", *box, *CHARGED_SET, "--set",
+                          "integration.stepper=block", "--settled", previous, "--save", stage + ".tmp",
+                          "--progress", "60")
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            os.replace(stage + ".tmp", stage)
+        previous = stage
+    os.replace(previous, path)
+    for stage in stage_files[:-1]:
+        os.remove(stage)
 
 
 def box_radius(world, beads):
