@@ -201,37 +201,54 @@ void DemSystem::begin_flights() {
   // gravity and the field; should it move further, the plan ends there (step_block).
   const PlateBounds plate = plate_bounds(shaker_, plate_, time_);
   const double plate_speed = plate.speed();
-  std::vector<unsigned char>& touching = p.touching;  // (the plan's arrays: a step allocates nothing once they grew)
-  touching.assign(n, 0);
-  for (int w = 0; w < kWallCount; ++w)
-    for (int i = 0; i < n; ++i) touching[i] = touching[i] || wall_slots_.contact_area[w][i] != 0;
+  // (the plan's arrays: a step allocates nothing once they grew; the loops read them through __restrict
+  // pointers, a store to a char array otherwise making the compiler reload every other array's pointer)
+  p.touching.assign(n, 0);
+  unsigned char* __restrict touching = p.touching.data();
+  for (int w = 0; w < kWallCount; ++w) {
+    const double* __restrict wall_area = wall_slots_.contact_area[w].data();
+    for (int i = 0; i < n; ++i) touching[i] = touching[i] | (wall_area[i] != 0);
+  }
   {
     const int pairs = static_cast<int>(neighbours_.pair_count());
-    const double* area = neighbours_.slots.contact_area.data();
+    const double* __restrict area = neighbours_.slots.contact_area.data();
+    const int* __restrict owner = neighbours_.owner.data();
+    const int* __restrict nbr = neighbours_.neighbour.data();
     for (int k = 0; k < pairs; ++k)
-      if (area[k] != 0) touching[neighbours_.owner[k]] = touching[neighbours_.neighbour[k]] = 1;
+      if (area[k] != 0) touching[owner[k]] = touching[nbr[k]] = 1;
   }
-  std::vector<double>& v_bound = p.v_bound;
-  std::vector<double>& a_bound = p.a_bound;
-  v_bound.resize(n);
-  a_bound.resize(n);
+  p.v_bound.resize(n);
+  p.a_bound.resize(n);
+  double* __restrict v_bound = p.v_bound.data();
+  double* __restrict a_bound = p.a_bound.data();
   double v_max = 0, a_max = 0;
-  p.touching_count = 0;
-  for (int i = 0; i < n; ++i) {
-    const double v = norm(b.vx[i], b.vy[i], b.vz[i]);
-    p.touching_count += touching[i];
-    if (touching[i]) {
-      v_bound[i] = 2 * v + 2 * plate_speed;
-      const double q_over_m = std::fabs(b.charge[i]) * b.inv_mass[i];
-      a_bound[i] = gravity_ + (charging_ ? q_over_m * norm(field_.ex[i], field_.ey[i], field_.ez[i]) : 0.0);
-    } else {  // (the jerk's part, |j| τ³/6, as |j| τ/3 in the acceleration: τ at most block_steps steps)
-      v_bound[i] = v;
-      a_bound[i] = norm(p.ax[i], p.ay[i], p.az[i]) +
-                   norm(p.jx[i], p.jy[i], p.jz[i]) * double(block_steps_) * dt_ / 3;
+  int touching_count = 0;
+  {
+    const double* __restrict vx = b.vx.data(); const double* __restrict vy = b.vy.data();
+    const double* __restrict vz = b.vz.data(); const double* __restrict charge = b.charge.data();
+    const double* __restrict inv_mass = b.inv_mass.data();
+    const double* __restrict fex = field_.ex.data(); const double* __restrict fey = field_.ey.data();
+    const double* __restrict fez = field_.ez.data();
+    const double* __restrict ax = p.ax.data(); const double* __restrict ay = p.ay.data();
+    const double* __restrict az = p.az.data(); const double* __restrict jx = p.jx.data();
+    const double* __restrict jy = p.jy.data(); const double* __restrict jz = p.jz.data();
+    const double steps = double(block_steps_);
+    for (int i = 0; i < n; ++i) {
+      const double v = norm(vx[i], vy[i], vz[i]);
+      touching_count += touching[i];
+      if (touching[i]) {
+        v_bound[i] = 2 * v + 2 * plate_speed;
+        const double q_over_m = std::fabs(charge[i]) * inv_mass[i];
+        a_bound[i] = gravity_ + (charging_ ? q_over_m * norm(fex[i], fey[i], fez[i]) : 0.0);
+      } else {  // (the jerk's part, |j| τ³/6, as |j| τ/3 in the acceleration: τ at most block_steps steps)
+        v_bound[i] = v;
+        a_bound[i] = norm(ax[i], ay[i], az[i]) + norm(jx[i], jy[i], jz[i]) * steps * dt_ / 3;
+      }
+      v_max = std::max(v_max, v_bound[i]);
+      a_max = std::max(a_max, a_bound[i]);
     }
-    v_max = std::max(v_max, v_bound[i]);
-    a_max = std::max(a_max, a_bound[i]);
   }
+  p.touching_count = touching_count;
   // the interval: the longest power of two up to block_steps over which the fastest bead stays within a
   // quarter of the skin (the neighbour list is looked at only between intervals), aligned on its multiples
   std::uint64_t length = static_cast<std::uint64_t>(block_steps_);
@@ -242,32 +259,40 @@ void DemSystem::begin_flights() {
   p.end = (steps_ / length + 1) * length;
   const double tau = double(p.end - p.start) * dt_;
   double reach_max = 0;
+  double* __restrict reach = p.reach.data();
   for (int i = 0; i < n; ++i) {
-    p.reach[i] = bound(tau, v_bound[i], a_bound[i]);
-    reach_max = std::max(reach_max, p.reach[i]);
+    reach[i] = bound(tau, v_bound[i], a_bound[i]);
+    reach_max = std::max(reach_max, reach[i]);
   }
   neighbours_.update(b, reach_max);  // the list must hold every pair that could touch before the next look
 
   // walls: a bead within its reach plus the box's travel of a wall, or still in contact with one
   const double travel = plate_travel(plate, plate_, tau);
   const double zp = plate_.displacement, lid_z = zp + box_.lid_height;
+  const double* __restrict x = b.x.data();
+  const double* __restrict y = b.y.data();
+  const double* __restrict z = b.z.data();
+  const double* __restrict radius = b.radius.data();
+  unsigned char* __restrict active = p.active.data();
+  const double box_radius = box_.radius;
+  const bool lid = box_.lid_enabled;
   for (int i = 0; i < n; ++i) {
-    const double ri = b.radius[i], reach = p.reach[i] + travel;
-    const double side_gap = box_.radius - ri - std::sqrt(b.x[i] * b.x[i] + b.y[i] * b.y[i]);
-    bool near = b.z[i] - ri - zp < reach || side_gap < p.reach[i] || (box_.lid_enabled && lid_z - b.z[i] - ri < reach);
-    p.active[i] = near || touching[i] != 0;
+    const double ri = radius[i], wall_reach = reach[i] + travel;
+    const double side_gap = box_radius - ri - std::sqrt(x[i] * x[i] + y[i] * y[i]);
+    const bool near = (z[i] - ri - zp < wall_reach) | (side_gap < reach[i]) | (lid & (lid_z - z[i] - ri < wall_reach));
+    active[i] = near | (touching[i] != 0);
   }
   // pairs: within the sum of their reaches, or still in contact (a spring to forget at its end)
   const int pairs = static_cast<int>(neighbours_.pair_count());
-  const int* owner = neighbours_.owner.data();
-  const int* nbr = neighbours_.neighbour.data();
-  const double* area = neighbours_.slots.contact_area.data();
+  const int* __restrict owner = neighbours_.owner.data();
+  const int* __restrict nbr = neighbours_.neighbour.data();
+  const double* __restrict area = neighbours_.slots.contact_area.data();
   p.pair_slots.clear();
   for (int k = 0; k < pairs; ++k) {
     const int i = owner[k], j = nbr[k];
-    const double gap = norm(b.x[j] - b.x[i], b.y[j] - b.y[i], b.z[j] - b.z[i]) - b.radius[i] - b.radius[j];
-    if (gap < p.reach[i] + p.reach[j] || area[k] != 0) {
-      p.active[i] = p.active[j] = 1;
+    const double gap = norm(x[j] - x[i], y[j] - y[i], z[j] - z[i]) - radius[i] - radius[j];
+    if (gap < reach[i] + reach[j] || area[k] != 0) {
+      active[i] = active[j] = 1;
       p.pair_slots.push_back(k);
     }
   }
@@ -275,7 +300,7 @@ void DemSystem::begin_flights() {
   // whose whole-bed loops cost less than the active list's; the plan still ends at `end`, where the next
   // one decides again
   int active_count = 0;
-  for (int i = 0; i < n; ++i) active_count += p.active[i];
+  for (int i = 0; i < n; ++i) active_count += active[i];
   p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
   p.active_beads.clear();
   p.active_beads.reserve(n);  // (once: the most active plan may come late in a run)
@@ -300,17 +325,24 @@ void DemSystem::begin_flights() {
     p.ez0.assign(field_.ez.begin(), field_.ez.end());
   }
   p.flying.resize(n);
+  double* __restrict flying_mask = p.flying.data();
+  const double* __restrict vx = b.vx.data();
+  const double* __restrict vy = b.vy.data();
+  const double* __restrict vz = b.vz.data();
+  const double* __restrict ax = p.ax.data();
+  const double* __restrict ay = p.ay.data();
+  const double* __restrict az = p.az.data();
   DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
   for (int i = 0; i < n; ++i) {
-    p.flying[i] = p.active[i] ? 0.0 : 1.0;
-    if (p.active[i]) {
+    flying_mask[i] = active[i] ? 0.0 : 1.0;
+    if (active[i]) {
       p.active_beads.push_back(i);
       continue;
     }
-    flying.finite_sum += (b.x[i] + b.y[i] + b.z[i]) + (b.vx[i] + b.vy[i] + b.vz[i]) + (p.ax[i] + p.ay[i] + p.az[i]);
-    flying.z_min = std::min(flying.z_min, b.z[i]);
-    flying.z_max = std::max(flying.z_max, b.z[i]);
-    flying.r2_max = std::max(flying.r2_max, b.x[i] * b.x[i] + b.y[i] * b.y[i]);
+    flying.finite_sum += (x[i] + y[i] + z[i]) + (vx[i] + vy[i] + vz[i]) + (ax[i] + ay[i] + az[i]);
+    flying.z_min = std::min(flying.z_min, z[i]);
+    flying.z_max = std::max(flying.z_max, z[i]);
+    flying.r2_max = std::max(flying.r2_max, x[i] * x[i] + y[i] * y[i]);
   }
   p.flying_survey = flying;
 }
