@@ -10,7 +10,7 @@ N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g b
 full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking: where the charged beads
 press on the side wall and the step costs most), from a checkpoint that the bench makes once, in stages of
 15 s that an interrupted bench resumes from, and keeps in build/bench (delete it to make it again; the
-8 g bed's takes about 2.5 hours on this 2-core machine). A prefix fixed_ or block_ chooses
+8 g bed's takes about 2 hours on this 2-core machine). A prefix fixed_ or block_ chooses
 the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
 and fine_share, the share of bead-steps on the fine (1 µs) level, and touching_share, the share of
 bead-steps of beads in a contact at their plan's start (block stepper; −1 for the fixed one): a bead in
@@ -30,8 +30,8 @@ from tribo_tools.lammps import peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, executable, package_root
 
-# s of shaking with K_r = 0 before a charged case: the 8 g bed at 60 s holds 96% of the charge it tends to
-# (Q = 9.3, 12.6, 14.2 nC/g at 15, 30, 45 s: an exponential of 19 s toward 15.5 nC/g; docs/performance.md)
+# s of shaking with K_r = 0 before a charged case: the 8 g bed at 60 s is within ~7% of the charge it tends to
+# (Q = 9.3, 12.6, 14.2, 15.0 nC/g at 15, 30, 45, 60 s; docs/performance.md)
 CHARGED_SECONDS = {95: 60.0, 764: 60.0}
 STAGE_SECONDS = 15.0  # s of sim time per stage of making a charged bed (each kept until the bed is made)
 CHARGED_SET = ["--set", "charging.enabled=true", "--set", "charging.relaxation_fraction=0"]
