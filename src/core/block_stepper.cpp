@@ -308,7 +308,7 @@ void DemSystem::begin_flights() {
   p.view_stale = false;
   ++p.plans;
   if (p.dense) {  // no flights: their start, the active list and the survey are not needed
-    std::fill(p.active.begin(), p.active.end(), 1);
+    std::fill(active, active + n, 1);
     ++p.dense_plans;
     return;
   }

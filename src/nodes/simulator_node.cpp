@@ -275,8 +275,8 @@ class Simulator {
     outputs_ = std::make_unique<RigOutputs>(config_, *system_);
   }
 
-  // Nothing is lost at the start: before the first step, wait (wall time) for the shaker's drive and for
-  // the subscribers the launch file names (the electrometer, rosbag record).
+  // Nothing is lost at the start: before the first step, wait (wall time) for the shaker's drive (and, in
+  // lockstep, its first sample) and for the subscribers the launch file names (the electrometer, rosbag record).
   void wait_for_rig() {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wait_timeout_);
     auto publisher = [&](const std::string& topic) -> ros::Publisher* {

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   const double dt = config.time_step;
   const std::uint64_t warm_steps = static_cast<std::uint64_t>(warm / dt);
   if (progress_every > 0) {
-    // long warm-ups (scripts/bench's charged beds take up to an hour): a line every progress_every s of wall time
+    // long warm-ups (a stage of scripts/bench's charged 8 g bed takes half an hour): a line every progress_every s of wall time
     const auto begin = std::chrono::steady_clock::now();
     auto last = begin;
     const std::uint64_t chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / dt));

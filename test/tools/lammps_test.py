@@ -152,9 +152,6 @@ class PeerInputTest(unittest.TestCase):
             self.assertAlmostEqual(peer.tsuji_polynomial(peer.lammps_restitution_for(alpha)), alpha, delta=1e-12)
 
 
-if __name__ == "__main__":
-    unittest.main()
-
 
 class ChargedBedTest(unittest.TestCase):
     """scripts/bench's charged beds take hours to make (the 8 g bed): they are made in stages, each kept
@@ -166,6 +163,7 @@ class ChargedBedTest(unittest.TestCase):
         self.path = os.path.join(self.dir, "charged_95.ckpt")
         self.settled = os.path.join(self.dir, "settled_95.ckpt")  # (settled and written by the first stage)
         self.args = (self.rig, 95, ["--set", "bed.settle_time_max=0.2"], self.settled, self.path, 0.003, 0.001)
+        self.stages = [self.path + f".{t}s_in_0.001s_stages" for t in ("0.001", "0.002", "0.003")]
 
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
@@ -174,33 +172,46 @@ class ChargedBedTest(unittest.TestCase):
         real_run = subprocess.run
         calls = []
 
-        def interrupted_at_the_second_stage(cmd, **kwargs):
+        def cut_short_in_the_second_stage(cmd, **kwargs):
             calls.append(cmd)
-            if len(calls) == 2:
+            if len(calls) == 2:  # as tribo_bench leaves a save cut short: a part-written .partial beside it
+                with open(cmd[cmd.index("--save") + 1] + ".partial", "w") as f:
+                    f.write("tribo_rig_checkpoint 3\ntime_steps_beads 3\n")
                 raise KeyboardInterrupt
             return real_run(cmd, **kwargs)
 
-        with mock.patch.object(bench.subprocess, "run", side_effect=interrupted_at_the_second_stage):
+        def recorded(cmd, **kwargs):
+            calls.append(cmd)
+            return real_run(cmd, **kwargs)
+
+        with mock.patch.object(bench.subprocess, "run", side_effect=cut_short_in_the_second_stage):
             with self.assertRaises(KeyboardInterrupt):
                 bench.charged_bed(*self.args)
-        stage_1, stage_2 = self.path + ".stage_1_of_3", self.path + ".stage_2_of_3"
-        self.assertTrue(os.path.exists(stage_1))
+        self.assertTrue(os.path.exists(self.stages[0]))
+        self.assertFalse(os.path.exists(self.stages[1]))
         self.assertFalse(os.path.exists(self.path))
-        self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".tmp")], [], "a part-written stage left")
 
         calls.clear()
-        with mock.patch.object(bench.subprocess, "run", side_effect=lambda cmd, **kw: calls.append(cmd) or real_run(cmd, **kw)):
+        with mock.patch.object(bench.subprocess, "run", side_effect=recorded):
             bench.charged_bed(*self.args)
         self.assertEqual(len(calls), 2, "stages 2 and 3 only")
-        self.assertEqual(calls[0][calls[0].index("--settled") + 1], stage_1)
-        self.assertEqual(calls[1][calls[1].index("--settled") + 1], stage_2)
+        self.assertEqual(calls[0][calls[0].index("--settled") + 1], self.stages[0])
+        self.assertEqual(calls[1][calls[1].index("--settled") + 1], self.stages[1])
         self.assertEqual(sorted(os.listdir(self.dir)), ["charged_95.ckpt", "settled_95.ckpt"])
-        with open(self.path) as f:
-            f.readline(), f.readline()
-            sim_time = float(f.readline().split()[0])
-        self.assertAlmostEqual(sim_time, 3 * (0.001 + 1e-6), delta=1e-9)  # each stage: its warm-up and one step
+        self.assertAlmostEqual(bench.checkpoint_time(self.path), 3 * (0.001 + 1e-6), delta=1e-9)
 
         calls.clear()
-        with mock.patch.object(bench.subprocess, "run", side_effect=lambda cmd, **kw: calls.append(cmd) or real_run(cmd, **kw)):
+        with mock.patch.object(bench.subprocess, "run", side_effect=recorded):
             bench.charged_bed(*self.args)
         self.assertEqual(calls, [], "a bed made once is kept")
+
+    def test_a_kept_bed_of_another_length_is_refused(self):
+        bench.charged_bed(*self.args)
+        longer = self.args[:5] + (0.006, 0.001)
+        with self.assertRaisesRegex(UserError, "holds the bed at t = 0.003003 s.*delete it"):
+            bench.charged_bed(*longer)
+
+
+if __name__ == "__main__":
+    unittest.main()
+

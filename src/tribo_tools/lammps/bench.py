@@ -9,14 +9,15 @@ fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
 full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking: where the charged beads
 press on the side wall and the step costs most), from a checkpoint that the bench makes once, in stages of
-15 s that an interrupted bench resumes from, and keeps in build/bench (delete it to make it again; the
-8 g bed's takes about 2 hours on this 2-core machine). A prefix fixed_ or block_ chooses
-the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
+15 s that an interrupted bench resumes from, and keeps in build/bench (delete it to make it again; a kept
+bed of another length is refused; the 8 g bed's takes about 2 hours on this 2-core machine). A prefix
+fixed_ or block_ chooses the stepper (integration.stepper); a plain name runs the configured one. Every case reports the stepper
 and fine_share, the share of bead-steps on the fine (1 µs) level, and touching_share, the share of
 bead-steps of beads in a contact at their plan's start (block stepper; −1 for the fixed one): a bead in
 contact stays on the fine level whatever the plan.
 """
 import argparse
+import glob
 import json
 import math
 import os
@@ -57,34 +58,51 @@ def charged_file(beads):
     return os.path.join(package_root(), "build", "bench", f"charged_{beads}.ckpt")
 
 
+def checkpoint_time(path):
+    """s: the sim time a checkpoint holds (its third line: time, steps, beads)"""
+    with open(path) as f:
+        f.readline(), f.readline()
+        return float(f.readline().split()[0])
+
+
 def charged_bed(rig, beads, box, settled, path=None, seconds=None, stage_seconds=STAGE_SECONDS):
     """The charged bed of full_<beads>_charged, made once (the block stepper shakes it) and kept at `path`.
-    It is made in stages of `stage_seconds`, each kept beside it until the last, so that an interrupted
-    bench (the 8 g bed takes hours) resumes from the last stage made instead of from the settled bed."""
+    It is made in stages of about `stage_seconds`, each kept beside it until the last, so that an
+    interrupted bench (the 8 g bed takes hours) resumes from the last stage made instead of from the
+    settled bed. A kept bed of another length is refused, not used."""
     path = path or charged_file(beads)
-    if os.path.exists(path):
-        return
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     seconds = CHARGED_SECONDS[beads] if seconds is None else seconds
     stages = max(1, math.ceil(seconds / stage_seconds - 1e-9))
-    stage_files = [f"{path}.stage_{k}_of_{stages}" for k in range(1, stages + 1)]
+    length = seconds / stages
+    expected = stages * (length + 1e-6)  # s: each stage is its warm-up and one timed step
+    # a stage's name says where it ends and how long the stages are: a bed of another length or staging
+    # never takes it up
+    stage_files = [f"{path}.{k * length:g}s_in_{length:g}s_stages" for k in range(1, stages + 1)]
+    if os.path.exists(path):
+        held = checkpoint_time(path)
+        if abs(held - expected) > 0.01 * seconds:  # (a bed made in one run, 60.001 s, is the same bed)
+            raise UserError(f"{path} holds the bed at t = {held:.6f} s, the charged case's is {expected:.6f} s "
+                            f"({seconds:g} s of shaking): delete it to make it again")
+        for leftover in glob.glob(glob.escape(path) + ".*s_in_*s_stages*"):  # (cut short after the last stage)
+            os.remove(leftover)
+        return
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     log(f"charging the {beads}-bead bed for {seconds:g} s of sim time with K_r = 0, once (kept as {path}), "
-        f"in {stages} stages of {seconds / stages:g} s")
+        f"in {stages} stages of {length:g} s")
     previous = settled
     for k, stage in enumerate(stage_files, 1):
         if not os.path.exists(stage):
             log(f"charging stage {k}/{stages} (an interrupted bench resumes from the last stage made: {stage})")
-            # its progress lines (stderr) go straight through; written to .tmp, then renamed: a stage file is whole
-            cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm",
-                          str(seconds / stages), "--timed", "1e-6", *box, *CHARGED_SET, "--set",
-                          "integration.stepper=block", "--settled", previous, "--save", stage + ".tmp",
-                          "--progress", "60")
+            # its progress lines (stderr) go straight through; tribo_bench writes the stage whole or not at all
+            # (a .partial file, renamed once written)
+            cmd = command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm", str(length),
+                          "--timed", "1e-6", *box, *CHARGED_SET, "--set", "integration.stepper=block",
+                          "--settled", previous, "--save", stage, "--progress", "60")
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-            os.replace(stage + ".tmp", stage)
         previous = stage
-    os.replace(previous, path)
     for stage in stage_files[:-1]:
         os.remove(stage)
+    os.replace(previous, path)
 
 
 def box_radius(world, beads):
