@@ -223,15 +223,17 @@ void DemSystem::begin_flights() {
   double* __restrict a_bound = p.a_bound.data();
   double v_max = 0, a_max = 0;
   int touching_count = 0;
+  const double* __restrict vx = b.vx.data(); const double* __restrict vy = b.vy.data();
+  const double* __restrict vz = b.vz.data();
+  const double* __restrict ax = p.ax.data(); const double* __restrict ay = p.ay.data();
+  const double* __restrict az = p.az.data();
   {
-    const double* __restrict vx = b.vx.data(); const double* __restrict vy = b.vy.data();
-    const double* __restrict vz = b.vz.data(); const double* __restrict charge = b.charge.data();
+    const double* __restrict charge = b.charge.data();
     const double* __restrict inv_mass = b.inv_mass.data();
     const double* __restrict fex = field_.ex.data(); const double* __restrict fey = field_.ey.data();
     const double* __restrict fez = field_.ez.data();
-    const double* __restrict ax = p.ax.data(); const double* __restrict ay = p.ay.data();
-    const double* __restrict az = p.az.data(); const double* __restrict jx = p.jx.data();
-    const double* __restrict jy = p.jy.data(); const double* __restrict jz = p.jz.data();
+    const double* __restrict jx = p.jx.data(); const double* __restrict jy = p.jy.data();
+    const double* __restrict jz = p.jz.data();
     const double steps = double(block_steps_);
     for (int i = 0; i < n; ++i) {
       const double v = norm(vx[i], vy[i], vz[i]);
@@ -326,12 +328,6 @@ void DemSystem::begin_flights() {
   }
   p.flying.resize(n);
   double* __restrict flying_mask = p.flying.data();
-  const double* __restrict vx = b.vx.data();
-  const double* __restrict vy = b.vy.data();
-  const double* __restrict vz = b.vz.data();
-  const double* __restrict ax = p.ax.data();
-  const double* __restrict ay = p.ay.data();
-  const double* __restrict az = p.az.data();
   DriftSurvey flying{0, HUGE_VAL, -HUGE_VAL, 0};
   for (int i = 0; i < n; ++i) {
     flying_mask[i] = active[i] ? 0.0 : 1.0;

@@ -473,10 +473,10 @@ namespace {
 
 constexpr std::size_t kMovedBlock = 8;
 
-// whether a bead's charge q moved by the threshold since either level's sum (held_far, held_near):
-// branch-free (| not ||), so that moved_in_block runs in lanes
-inline bool moved_by(double q, double held_far, double held_near, double threshold) {
-  return (std::fabs(q - held_far) >= threshold) | (std::fabs(q - held_near) >= threshold);
+// whether a bead's charge moved by the threshold since either level's sum (dq_far, dq_near: its change
+// since each): branch-free (| not ||), so that moved_in_block runs in lanes
+inline bool moved_by(double dq_far, double dq_near, double threshold) {
+  return (std::fabs(dq_far) >= threshold) | (std::fabs(dq_near) >= threshold);
 }
 
 // whether a charge of a block of kMovedBlock beads moved by the threshold. In lanes: a count, not a bool,
@@ -484,7 +484,7 @@ inline bool moved_by(double q, double held_far, double held_near, double thresho
 __attribute__((noinline)) int moved_in_block(const double* __restrict q, const double* __restrict held_far,
                                              const double* __restrict held_near, double threshold) {
   int moved = 0;
-  for (std::size_t l = 0; l < kMovedBlock; ++l) moved += moved_by(q[l], held_far[l], held_near[l], threshold);
+  for (std::size_t l = 0; l < kMovedBlock; ++l) moved += moved_by(q[l] - held_far[l], q[l] - held_near[l], threshold);
   return moved;
 }
 
@@ -523,7 +523,7 @@ void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, 
   double* held_far = far_.held_q.data();
   double* held_near = split_ ? near_.held_q.data() : held_far;
   const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
-  if ((dq_far != 0 || dq_near != 0) && moved_by(q[j], held_far[j], held_near[j], threshold)) {
+  if ((dq_far != 0 || dq_near != 0) && moved_by(dq_far, dq_near, threshold)) {
     add_moved_charge(b, j, dq_far, dq_near, step);
     held_far[j] = held_near[j] = q[j];
   }
