@@ -51,10 +51,13 @@ class ChargeExchange {
   // Transfer while S grows, relaxation while it shrinks, between beads i and j.
   void at_pair(Beads& beads, const FieldSolver& field, const PlateCharge& plate, const Contact& contact, int i,
                int j, double area_growth);
-  // The same between bead i and a wall, the wall's account taking what the bead gains. Inline: the charged
-  // beds keep ~80 wall contacts at every step.
-  void at_wall(Beads& beads, const FieldSolver& field, double plate_height, const Contact& contact, int i, int wall,
-               double area_growth);
+  // The same between a bead and wall `wall`, the wall's account taking what the bead gains, for its
+  // contacts k in [first, last) in turn: bead[k]'s, its Contact contact_of(k), its ΔS growth[k] (m²). The
+  // account and the sums ride in locals through the loop (each store to a bead's charge would reload
+  // them from memory): the charged 8 g bed keeps ~700 wall contacts at every step.
+  template <class ContactOf>
+  void at_wall(Beads& beads, const FieldSolver& field, double plate_height, int wall, int first, int last,
+               const int* bead, const double* growth, ContactOf contact_of);
 
   const double* wall_charge() const { return wall_charge_; }  // C: plate, side wall, lid
   PlateCharge plate(double plate_height) const { return {plate_height, wall_charge_[kPlate]}; }
@@ -77,27 +80,38 @@ class ChargeExchange {
   CollisionCounters counters_;
 };
 
-inline void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height,
-                                    const Contact& contact, int i, int wall, double area_growth) {
+template <class ContactOf>
+void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height, int wall, int first,
+                             int last, const int* bead, const double* growth, ContactOf contact_of) {
   double* q = beads.charge.data();
-  double dq;
   const ContactType type = wall_contact_type(wall);
-  if (area_growth > 0) {
-    dq = law_.transfer(area_growth, wall_potential_,
-                       field.normal_at_wall_contact(beads, i, contact, plate(plate_height)));
-    counters_.transferred[type] += dq;
-  } else if (area_growth < 0) {
-    dq = law_.relaxation(q[i], 0.0);  // a wall stands in the law as q_j = 0 (docs/model.md §5)
-    counters_.relaxed[type] += dq;
-  } else {
-    return;
+  double wall_charge = wall_charge_[wall], error = wall_charge_error_[wall];
+  double transferred = counters_.transferred[type], relaxed = counters_.relaxed[type];
+  for (int k = first; k < last; ++k) {
+    const int i = bead[k];
+    double dq;
+    if (growth[k] > 0) {
+      // (the plate's account as it stands at this contact: the reference field reads it)
+      const PlateCharge plate{plate_height, wall == kPlate ? wall_charge : wall_charge_[kPlate]};
+      dq = law_.transfer(growth[k], wall_potential_, field.normal_at_wall_contact(beads, i, contact_of(k), plate));
+      transferred += dq;
+    } else if (growth[k] < 0) {
+      dq = law_.relaxation(q[i], 0.0);  // a wall stands in the law as q_j = 0 (docs/model.md §5)
+      relaxed += dq;
+    } else {
+      continue;
+    }
+    q[i] += dq;
+    // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
+    const double add = -dq - error;
+    const double total = wall_charge + add;
+    error = (total - wall_charge) - add;
+    wall_charge = total;
   }
-  q[i] += dq;
-  // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
-  const double add = -dq - wall_charge_error_[wall];
-  const double total = wall_charge_[wall] + add;
-  wall_charge_error_[wall] = (total - wall_charge_[wall]) - add;
-  wall_charge_[wall] = total;
+  wall_charge_[wall] = wall_charge;
+  wall_charge_error_[wall] = error;
+  counters_.transferred[type] = transferred;
+  counters_.relaxed[type] = relaxed;
 }
 
 }  // namespace tribo

@@ -49,7 +49,7 @@ double damping_for_restitution(double restitution) {
 void ContactBatch::reserve(std::size_t n) {
   for (std::vector<double>* v : {&overlap, &nx, &ny, &nz, &vx, &vy, &vz, &radius_eff, &mass_eff, &xi_x, &xi_y, &xi_z,
                                  &fx, &fy, &fz, &tangential_x, &tangential_y, &tangential_z, &normal_force})
-    if (v->size() < n) v->resize(n);
+    if (v->size() < n + kLanes) v->resize(n + kLanes);  // (and room for solve's padding)
 }
 
 namespace {
@@ -80,7 +80,16 @@ void solve_lanes(int count, const ContactConstants& constants, double dt, const 
 }  // namespace
 
 void ContactBatch::solve(const ContactConstants& constants, double dt) {
-  solve_lanes(size, constants, dt, overlap.data(), nx.data(), ny.data(), nz.data(), vx.data(), vy.data(), vz.data(),
+  // Every contact through the loop's vector body: the batch padded to whole lanes with contacts that
+  // exert nothing (δ = 0, at rest, no spring). The scalar remainder loop fuses some products into FMAs
+  // differently from the body, so without it a contact's force would depend, in its last bit, on its place
+  // in the batch (1% of them did), and with it on which other beads touch a wall at that step.
+  const int padded = (size + kLanes - 1) / kLanes * kLanes;
+  for (int k = size; k < padded; ++k) {
+    overlap[k] = 0; nx[k] = 0; ny[k] = 0; nz[k] = 1; vx[k] = 0; vy[k] = 0; vz[k] = 0;
+    radius_eff[k] = 0; mass_eff[k] = 0; xi_x[k] = 0; xi_y[k] = 0; xi_z[k] = 0;
+  }
+  solve_lanes(padded, constants, dt, overlap.data(), nx.data(), ny.data(), nz.data(), vx.data(), vy.data(), vz.data(),
               radius_eff.data(), mass_eff.data(), xi_x.data(), xi_y.data(), xi_z.data(), fx.data(), fy.data(),
               fz.data(), tangential_x.data(), tangential_y.data(), tangential_z.data(), normal_force.data());
 }

@@ -155,16 +155,27 @@ struct ContactBatch {
   std::vector<double> fx, fy, fz, tangential_x, tangential_y, tangential_z, normal_force;
   int size = 0;
 
+  static constexpr int kLanes = 8;  // solve pads the batch to a multiple of this (≥ the vector width)
   void reserve(std::size_t n);  // room for n contacts (the step then allocates nothing)
-  std::size_t capacity() const { return overlap.size(); }
-  // appends a contact with its spring; its index
-  int add(const Contact& c, double spring_x, double spring_y, double spring_z) {
-    const int k = size++;
+  std::size_t capacity() const { return overlap.size() < kLanes ? 0 : overlap.size() - kLanes; }
+  // a contact with its spring as the k-th (k ≤ size; the caller sets size once all are in)
+  void set(int k, const Contact& c, double spring_x, double spring_y, double spring_z) {
     overlap[k] = c.overlap; nx[k] = c.nx; ny[k] = c.ny; nz[k] = c.nz;
     vx[k] = c.rvx; vy[k] = c.rvy; vz[k] = c.rvz;
     radius_eff[k] = c.radius_eff; mass_eff[k] = c.mass_eff;
     xi_x[k] = spring_x; xi_y[k] = spring_y; xi_z[k] = spring_z;
-    return k;
+  }
+  // the k-th as a bead's wall contact (contact.h's wall_contact), the bead of radius `bead_radius`, m
+  Contact wall_contact(int k, double bead_radius) const {
+    Contact c;
+    c.overlap = overlap[k];
+    c.nx = nx[k]; c.ny = ny[k]; c.nz = nz[k];
+    c.rvx = vx[k]; c.rvy = vy[k]; c.rvz = vz[k];
+    c.radius_eff = radius_eff[k];
+    c.mass_eff = mass_eff[k];
+    c.area_radius = 2 * bead_radius;
+    c.to_contact = bead_radius - 0.5 * c.overlap;
+    return c;
   }
   // hertz_mindlin of every contact added: the forces and the updated springs
   void solve(const ContactConstants& constants, double dt);

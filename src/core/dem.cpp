@@ -200,15 +200,6 @@ void DemSystem::add_pair_force(int i, int j, const Contact& contact, const Conta
   b.tx[j] += rj * cx; b.ty[j] += rj * cy; b.tz[j] += rj * cz;
 }
 
-void DemSystem::add_wall_force(int i, const Contact& contact, const ContactForce& f) {
-  Beads& b = beads_;
-  const double nx = contact.nx, ny = contact.ny, nz = contact.nz, ri = b.radius[i];
-  b.fx[i] += f.fx; b.fy[i] += f.fy; b.fz[i] += f.fz;
-  b.tx[i] += ri * (ny * f.tangential_z - nz * f.tangential_y);
-  b.ty[i] += ri * (nz * f.tangential_x - nx * f.tangential_z);
-  b.tz[i] += ri * (nx * f.tangential_y - ny * f.tangential_x);
-}
-
 void DemSystem::pair_contacts(const int* listed, int listed_count) {
   const double* __restrict x = beads_.x.data(); const double* __restrict y = beads_.y.data();
   const double* __restrict z = beads_.z.data(); const double* __restrict rad = beads_.radius.data();
@@ -249,85 +240,131 @@ void DemSystem::pair_contacts(const int* listed, int listed_count) {
 
 void DemSystem::wall_contacts(const int* which, int count) {
   const int n = which ? count : static_cast<int>(beads_.size());
-  const double* x = beads_.x.data(); const double* y = beads_.y.data(); const double* z = beads_.z.data();
-  const double* rad = beads_.radius.data();
+  const Beads& b = beads_;
+  const double* __restrict x = b.x.data(); const double* __restrict y = b.y.data();
+  const double* __restrict z = b.z.data(); const double* __restrict rad = b.radius.data();
   const double zp = plate_.displacement, vp = plate_.velocity;
-  const double lid_z = zp + box_.lid_height;
+  const double lid_z = zp + box_.lid_height, box_radius = box_.radius;
+  const bool lid_enabled = box_.lid_enabled;
   if (wall_batch_.capacity() < kWallCount * beads_.size()) {  // once: the step then allocates nothing
     wall_batch_.reserve(kWallCount * beads_.size());
-    wall_batch_contacts_.resize(kWallCount * beads_.size());
-    wall_batch_slots_.resize(kWallCount * beads_.size());
+    wall_candidates_.resize(kWallCount * beads_.size());
+    wall_batch_beads_.resize(kWallCount * beads_.size());
+    wall_area_growth_.resize(kWallCount * beads_.size());
   }
-  wall_batch_.size = 0;
+  double* area[kWallCount], *spring_x[kWallCount], *spring_y[kWallCount], *spring_z[kWallCount];
+  for (int w = 0; w < kWallCount; ++w) {
+    area[w] = wall_slots_.contact_area[w].data();
+    spring_x[w] = wall_slots_.xi_x[w].data();
+    spring_y[w] = wall_slots_.xi_y[w].data();
+    spring_z[w] = wall_slots_.xi_z[w].data();
+  }
 
-  // pass 1: each bead's walls, the touching ones into the batch (bead by bead, wall by wall, so that
-  // pass 3 takes them in the order of one bead's walls after the other's)
-  const double* area_plate = wall_slots_.contact_area[kPlate].data();
-  const double* area_side = wall_slots_.contact_area[kSideWall].data();
-  const double* area_lid = wall_slots_.contact_area[kLid].data();
-  const double lid_on = box_.lid_enabled ? 1.0 : 0.0;
+  // The passes are branch-free where the bed decides the branch (which walls a bead touches): a
+  // mispredicted branch there cost the overlap of one contact's square root and divisions with the next's.
+  // pass 1: for each wall, the beads (in order) that touch it now or touched it at the last step
+  int* __restrict on_plate = wall_candidates_.data();
+  int* __restrict on_side = on_plate + beads_.size();
+  int* __restrict on_lid = on_side + beads_.size();
+  int plate_count = 0, side_count = 0, lid_count = 0;
   for (int c = 0; c < n; ++c) {
     const int i = which ? which[c] : c;
-    const double ri = rad[i];
-    // cheap test first: most beads are in flight, touching no wall now or at the last step
-    {
-      const double reach_now = box_.radius - ri;
-      const bool near = (z[i] - zp < ri) | (x[i] * x[i] + y[i] * y[i] > reach_now * reach_now) |
-                        (lid_on * (z[i] + ri - lid_z) > 0);
-      const bool had = (area_plate[i] != 0) | (area_side[i] != 0) | (area_lid[i] != 0);
-      if (!(near | had)) continue;
-    }
-    // the three walls, each a plane locally: overlap and normal toward the wall
-    double overlap[kWallCount], wnx[kWallCount], wny[kWallCount], wnz[kWallCount];
-    overlap[kPlate] = ri - (z[i] - zp);
-    wnx[kPlate] = 0; wny[kPlate] = 0; wnz[kPlate] = -1;
-    const double r2 = x[i] * x[i] + y[i] * y[i];
-    const double reach = box_.radius - ri;
-    if (r2 > reach * reach) {
-      const double r = std::sqrt(r2), inv_r = 1.0 / r;
-      overlap[kSideWall] = r + ri - box_.radius;
-      wnx[kSideWall] = x[i] * inv_r; wny[kSideWall] = y[i] * inv_r; wnz[kSideWall] = 0;
-    } else {
-      overlap[kSideWall] = -1;
-    }
-    overlap[kLid] = box_.lid_enabled ? z[i] + ri - lid_z : -1;
-    wnx[kLid] = 0; wny[kLid] = 0; wnz[kLid] = 1;
-
-    for (int w = 0; w < kWallCount; ++w) {
-      double& area = wall_slots_.contact_area[w][i];
-      if (overlap[w] <= 0) {  // apart: an episode that ended forgets its spring
-        if (area != 0) wall_slots_.xi_x[w][i] = wall_slots_.xi_y[w][i] = wall_slots_.xi_z[w][i] = area = 0;
-        continue;
-      }
-      // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
-      const double wall_radius = w == kSideWall ? box_.side_contact_radius : 0.0;
-      const int k = wall_batch_.size;
-      // built in place (a copy of a stack temporary stalled on store forwarding: 19% of this loop, perf)
-      const Contact& contact = *::new (&wall_batch_contacts_[k])
-          Contact(wall_contact(beads_, i, overlap[w], wnx[w], wny[w], wnz[w], vp, wall_radius));
-      wall_batch_.add(contact, wall_slots_.xi_x[w][i], wall_slots_.xi_y[w][i], wall_slots_.xi_z[w][i]);
-      wall_batch_slots_[k] = i * kWallCount + w;
-    }
+    const double ri = rad[i], reach = box_radius - ri;
+    const bool plate = ri - (z[i] - zp) > 0, side = x[i] * x[i] + y[i] * y[i] > reach * reach,
+               lid = lid_enabled & (z[i] + ri - lid_z > 0);
+    on_plate[plate_count] = i;
+    plate_count += plate | (area[kPlate][i] != 0);
+    on_side[side_count] = i;
+    side_count += side | (area[kSideWall][i] != 0);
+    on_lid[lid_count] = i;
+    lid_count += lid | (area[kLid][i] != 0);
   }
 
-  // pass 2: the contact law of all of them at once
-  wall_batch_.solve(bead_wall_, dt_);
-
-  // pass 3: in that order, the spring back, the exchange, the count and the force
-  for (int k = 0; k < wall_batch_.size; ++k) {
-    const int i = wall_batch_slots_[k] / kWallCount, w = wall_batch_slots_[k] % kWallCount;
-    const Contact& contact = wall_batch_contacts_[k];
-    wall_slots_.xi_x[w][i] = wall_batch_.xi_x[k];
-    wall_slots_.xi_y[w][i] = wall_batch_.xi_y[k];
-    wall_slots_.xi_z[w][i] = wall_batch_.xi_z[k];
-    // the deepest so far without a division at every contact (a report, not the law)
-    if (contact.overlap > deepest_.overlap_fraction * (2 * rad[i])) {
-      const double fraction = contact.overlap / (2 * rad[i]);
-      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
+  // pass 2: each wall as a plane locally (overlap, normal toward the wall), its touching beads into the
+  // batch wall after wall, from first[wall] on (each bead's walls still in turn: plate, side wall, lid); an
+  // episode that ended forgets its spring
+  int touching = 0, first[kWallCount + 1];
+  int* __restrict batch_bead = wall_batch_beads_.data();
+  const auto touch = [&](int wall, const int* bead, int count, auto geometry) {
+    first[wall] = touching;
+    double* __restrict wall_area = area[wall];
+    double* __restrict sx = spring_x[wall]; double* __restrict sy = spring_y[wall];
+    double* __restrict sz = spring_z[wall];
+    // the walls move with the plate along z; only the side wall may be curved (a cross-check probe)
+    const double wall_radius = wall == kSideWall ? box_.side_contact_radius : 0.0;
+    for (int c = 0; c < count; ++c) {
+      const int i = bead[c];
+      double overlap, nx, ny, nz;
+      geometry(i, overlap, nx, ny, nz);
+      const Contact contact = wall_contact(b, i, overlap, nx, ny, nz, vp, wall_radius);
+      const bool touches = overlap > 0;
+      wall_batch_.set(touching, contact, sx[i], sy[i], sz[i]);
+      batch_bead[touching] = i;
+      touching += touches;
+      const bool ended = !touches & (wall_area[i] != 0);
+      wall_area[i] = ended ? 0.0 : wall_area[i];
+      sx[i] = ended ? 0.0 : sx[i];
+      sy[i] = ended ? 0.0 : sy[i];
+      sz[i] = ended ? 0.0 : sz[i];
     }
-    const double area_growth = exchange_.record_contact(contact, wall_slots_.contact_area[w][i], wall_contact_type(w));
-    if (charging_) exchange_.at_wall(beads_, field_, zp, contact, i, w, area_growth);
-    add_wall_force(i, contact, wall_batch_.force(k));
+  };
+  touch(kPlate, on_plate, plate_count, [&](int i, double& overlap, double& nx, double& ny, double& nz) {
+    overlap = rad[i] - (z[i] - zp);
+    nx = 0; ny = 0; nz = -1;
+  });
+  touch(kSideWall, on_side, side_count, [&](int i, double& overlap, double& nx, double& ny, double& nz) {
+    const double ri = rad[i], reach = box_radius - ri, r2 = x[i] * x[i] + y[i] * y[i];
+    const double r = std::sqrt(r2), inv_r = 1.0 / r;
+    overlap = r2 > reach * reach ? r + ri - box_radius : -1;
+    nx = x[i] * inv_r; ny = y[i] * inv_r; nz = 0;
+  });
+  touch(kLid, on_lid, lid_count, [&](int i, double& overlap, double& nx, double& ny, double& nz) {
+    overlap = lid_enabled ? z[i] + rad[i] - lid_z : -1;
+    nx = 0; ny = 0; nz = 1;
+  });
+  first[kWallCount] = touching;
+  ContactBatch& batch = wall_batch_;
+  batch.size = touching;
+
+  // pass 3: the contact law of all of them at once
+  batch.solve(bead_wall_, dt_);
+
+  // pass 4: wall after wall, in that order, the spring back, the count and the area's growth, the force
+  // and torque on the bead; then the wall's exchange
+  double* __restrict growth = wall_area_growth_.data();
+  double* __restrict fx = beads_.fx.data(); double* __restrict fy = beads_.fy.data();
+  double* __restrict fz = beads_.fz.data(); double* __restrict tx = beads_.tx.data();
+  double* __restrict ty = beads_.ty.data(); double* __restrict tz = beads_.tz.data();
+  const double* __restrict wnx = batch.nx.data(); const double* __restrict wny = batch.ny.data();
+  const double* __restrict wnz = batch.nz.data();
+  const double* __restrict wfx = batch.fx.data(); const double* __restrict wfy = batch.fy.data();
+  const double* __restrict wfz = batch.fz.data();
+  const double* __restrict ftx = batch.tangential_x.data(); const double* __restrict fty = batch.tangential_y.data();
+  const double* __restrict ftz = batch.tangential_z.data();
+  for (int w = 0; w < kWallCount; ++w) {
+    double* __restrict wall_area = area[w];
+    double* __restrict sx = spring_x[w]; double* __restrict sy = spring_y[w]; double* __restrict sz = spring_z[w];
+    for (int k = first[w]; k < first[w + 1]; ++k) {
+      const int i = batch_bead[k];
+      sx[i] = batch.xi_x[k];
+      sy[i] = batch.xi_y[k];
+      sz[i] = batch.xi_z[k];
+      const double overlap = batch.overlap[k];
+      // the deepest so far without a division at every contact (a report, not the law)
+      if (overlap > deepest_.overlap_fraction * (2 * rad[i])) {
+        const double fraction = overlap / (2 * rad[i]);
+        if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
+      }
+      growth[k] = exchange_.record_contact(batch.wall_contact(k, rad[i]), wall_area[i], wall_contact_type(w));
+      const double ri = rad[i];
+      fx[i] += wfx[k]; fy[i] += wfy[k]; fz[i] += wfz[k];
+      tx[i] += ri * (wny[k] * ftz[k] - wnz[k] * fty[k]);
+      ty[i] += ri * (wnz[k] * ftx[k] - wnx[k] * ftz[k]);
+      tz[i] += ri * (wnx[k] * fty[k] - wny[k] * ftx[k]);
+    }
+    if (charging_)
+      exchange_.at_wall(beads_, field_, zp, w, first[w], first[w + 1], batch_bead, growth,
+                        [&](int k) { return batch.wall_contact(k, rad[batch_bead[k]]); });
   }
 }
 

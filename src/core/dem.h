@@ -217,7 +217,6 @@ class DemSystem {
   void coulomb_forces();  // §4: F = q E at the centres
   // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
   void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);
-  void add_wall_force(int i, const Contact& contact, const ContactForce& force);
 
   mutable Beads beads_;  // mutable: sync_view() writes the flying beads' current state into it
   Box box_;
@@ -230,10 +229,11 @@ class DemSystem {
   double max_radius_;    // m, sets the neighbour cut-off
   bool lists_current_ = false;
   std::vector<int> candidates_;  // pair slots that touch, found per step (reused, grows only)
-  // the wall contacts of a step, solved as one batch: each one's Contact and its bead × kWallCount + wall
+  // the wall contacts of a step, solved as one batch: for each wall the beads that touch it now or touched
+  // it at the last step, then of those touching (wall after wall) each one's bead and its area's growth (m²)
   ContactBatch wall_batch_;
-  std::vector<Contact> wall_batch_contacts_;
-  std::vector<int> wall_batch_slots_;
+  std::vector<int> wall_candidates_, wall_batch_beads_;
+  std::vector<double> wall_area_growth_;
   bool charging_ = false;
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "core/bed.h"
@@ -184,7 +185,6 @@ TEST(ContactBatchTest, GivesTheScalarLawsForcesAndSprings) {
   int slipping = 0, sticking = 0;
   auto near = [](double a, double b, double scale) { return std::abs(a - b) <= 1e-12 * scale; };
   for (int step = 0; step < 2000; ++step) {
-    batch.size = 0;
     ContactForce expected[kContacts];
     for (int k = 0; k < kContacts; ++k) {
       overlap[k] = std::max(1e-9, overlap[k] + 2e-8 * u(rng));
@@ -198,11 +198,12 @@ TEST(ContactBatchTest, GivesTheScalarLawsForcesAndSprings) {
       c.radius_eff = 5e-4; c.mass_eff = 5.2e-6;
       if (step % 97 == k) scalar_xi[k][0] = scalar_xi[k][1] = scalar_xi[k][2] = 0;  // a new episode
       if (step % 97 == k) batch_xi[k][0] = batch_xi[k][1] = batch_xi[k][2] = 0;
-      batch.add(c, batch_xi[k][0], batch_xi[k][1], batch_xi[k][2]);
+      batch.set(k, c, batch_xi[k][0], batch_xi[k][1], batch_xi[k][2]);
       expected[k] = hertz_mindlin(c, cc, 1e-6, scalar_xi[k][0], scalar_xi[k][1], scalar_xi[k][2]);
       const double ft = std::hypot(expected[k].tangential_x, expected[k].tangential_y, expected[k].tangential_z);
       (ft > 0.999 * cc.friction * expected[k].normal_force ? slipping : sticking) += 1;
     }
+    batch.size = kContacts;
     batch.solve(cc, 1e-6);
     for (int k = 0; k < kContacts; ++k) {
       const ContactForce f = batch.force(k), &e = expected[k];
@@ -222,6 +223,53 @@ TEST(ContactBatchTest, GivesTheScalarLawsForcesAndSprings) {
   }
   EXPECT_GT(slipping, 1000) << "the histories should slip";
   EXPECT_GT(sticking, 1000) << "the histories should stick";
+}
+
+TEST(ContactBatchTest, AContactsForceDoesNotDependOnItsPlaceInTheBatch) {
+  // which other beads touch a wall at a step decides where a contact sits in the wall batch (and which
+  // stepper runs it): its force and spring must come out the same to the last bit wherever it sits, in
+  // batches of 1 to 19 (the loop's remainder, unpadded, fused products differently: ~1% of them differed)
+  Material glass{4.62e10, 0.24, 2500, 4.4};
+  ContactConstants cc = make_contact_constants(glass, glass, {0.17, 0.91});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto random_contact = [&] {
+    Contact c;
+    c.overlap = 1e-7 * (1.5 + u(rng));
+    double nx = u(rng), ny = u(rng), nz = u(rng);
+    const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+    c.nx = nx / norm; c.ny = ny / norm; c.nz = nz / norm;
+    c.rvx = 0.3 * u(rng); c.rvy = 0.3 * u(rng); c.rvz = 0.3 * u(rng);
+    c.radius_eff = 1e-3; c.mass_eff = 1.05e-5;
+    return c;
+  };
+  auto same_bits = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  ContactBatch alone, batch;
+  alone.reserve(1);
+  batch.reserve(32);
+  int compared = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int size = 1 + trial % 19, place = static_cast<int>(rng() % size);
+    const double spring[3] = {2e-8 * u(rng), 2e-8 * u(rng), 2e-8 * u(rng)};
+    for (int k = 0; k < size; ++k) batch.set(k, random_contact(), 2e-8 * u(rng), 2e-8 * u(rng), 2e-8 * u(rng));
+    const Contact c = random_contact();
+    batch.set(place, c, spring[0], spring[1], spring[2]);
+    batch.size = size;
+    alone.set(0, c, spring[0], spring[1], spring[2]);
+    alone.size = 1;
+    batch.solve(cc, 1e-6);
+    alone.solve(cc, 1e-6);
+    const ContactForce f = batch.force(place), e = alone.force(0);
+    ASSERT_TRUE(same_bits(f.fx, e.fx) && same_bits(f.fy, e.fy) && same_bits(f.fz, e.fz) &&
+                same_bits(f.tangential_x, e.tangential_x) && same_bits(f.tangential_y, e.tangential_y) &&
+                same_bits(f.tangential_z, e.tangential_z) && same_bits(f.normal_force, e.normal_force) &&
+                same_bits(batch.xi_x[place], alone.xi_x[0]) && same_bits(batch.xi_y[place], alone.xi_y[0]) &&
+                same_bits(batch.xi_z[place], alone.xi_z[0]))
+        << "contact " << place << " of " << size << ": force (" << f.fx << ", " << f.fy << ", " << f.fz
+        << ") alone (" << e.fx << ", " << e.fy << ", " << e.fz << ")";
+    ++compared;
+  }
+  EXPECT_EQ(compared, 3000);
 }
 
 TEST(FrictionTest, SlidingBeadDeceleratesAtMuGThenRollsAtFiveSeventhsSpeed) {
