@@ -279,6 +279,7 @@ void DemSystem::wall_contacts(const int* which, int count) {
     on_lid[lid_count] = i;
     lid_count += lid | (area[kLid][i] != 0);
   }
+  if (plate_count + side_count + lid_count == 0) return;  // (most steps of a block stepper's few active beads)
 
   // pass 2: each wall as a plane locally (overlap, normal toward the wall), its touching beads into the
   // batch wall after wall, from first[wall] on (each bead's walls still in turn: plate, side wall, lid); an
@@ -323,6 +324,7 @@ void DemSystem::wall_contacts(const int* which, int count) {
     nx = 0; ny = 0; nz = 1;
   });
   first[kWallCount] = touching;
+  if (touching == 0) return;
   ContactBatch& batch = wall_batch_;
   batch.size = touching;
 
