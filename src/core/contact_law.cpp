@@ -82,8 +82,8 @@ void solve_lanes(int count, const ContactConstants& constants, double dt, const 
 void ContactBatch::solve(const ContactConstants& constants, double dt) {
   // Every contact through the loop's vector body: the batch padded to whole lanes with contacts that
   // exert nothing (δ = 0, at rest, no spring). The scalar remainder loop fuses some products into FMAs
-  // differently from the body, so without it a contact's force would depend, in its last bit, on its place
-  // in the batch (1% of them did), and with it on which other beads touch a wall at that step.
+  // differently from the body: a contact's force would otherwise depend, in its last bit, on its place in
+  // the batch (1% of them did), that is on which other beads touch a wall at that step.
   const int padded = (size + kLanes - 1) / kLanes * kLanes;
   for (int k = size; k < padded; ++k) {
     overlap[k] = 0; nx[k] = 0; ny[k] = 0; nz[k] = 1; vx[k] = 0; vy[k] = 0; vz[k] = 0;

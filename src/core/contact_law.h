@@ -158,7 +158,7 @@ struct ContactBatch {
   static constexpr int kLanes = 8;  // solve pads the batch to a multiple of this (≥ the vector width)
   void reserve(std::size_t n);  // room for n contacts (the step then allocates nothing)
   std::size_t capacity() const { return overlap.size() < kLanes ? 0 : overlap.size() - kLanes; }
-  // a contact with its spring as the k-th (k ≤ size; the caller sets size once all are in)
+  // a contact with its spring as the k-th (k < capacity(); the caller sets size once all are in)
   void set(int k, const Contact& c, double spring_x, double spring_y, double spring_z) {
     overlap[k] = c.overlap; nx[k] = c.nx; ny[k] = c.ny; nz[k] = c.nz;
     vx[k] = c.rvx; vy[k] = c.rvy; vz[k] = c.rvz;

@@ -260,8 +260,8 @@ void DemSystem::wall_contacts(const int* which, int count) {
     spring_z[w] = wall_slots_.xi_z[w].data();
   }
 
-  // The passes are branch-free where the bed decides the branch (which walls a bead touches): a
-  // mispredicted branch there cost the overlap of one contact's square root and divisions with the next's.
+  // The passes have no branch on which walls a bead touches, which the bed decides contact by contact (the
+  // old loop's time sat after those branches and the side wall's square root and division, perf).
   // pass 1: for each wall, the beads (in order) that touch it now or touched it at the last step
   int* __restrict on_plate = wall_candidates_.data();
   int* __restrict on_side = on_plate + beads_.size();
