@@ -56,6 +56,13 @@ inline Contact bead_contact(const Beads& b, int i, int j, double dx, double dy, 
   return c;
 }
 
+// What a bead's wall contact takes from the bead's radius and the overlap c.overlap (m): R* = 2 R_i of the
+// contact area, and |c − x_i| = R_i − δ/2. (wall_contact and the wall batch's contacts, contact_law.h)
+inline void set_wall_contact_extent(Contact& c, double bead_radius) {
+  c.area_radius = 2 * bead_radius;
+  c.to_contact = bead_radius - 0.5 * c.overlap;
+}
+
 // Bead i against a wall moving with the plate at `wall_velocity` along z: overlap δ > 0 and n̂ toward the
 // wall. The wall's curvature radius in the contact law is `wall_radius` (0: flat, R_eff = R_i; a curved
 // side wall, a cross-check probe: R_i R_w/(R_i + R_w)); the contact area takes R* = 2 R_i either way.
@@ -74,8 +81,7 @@ inline Contact wall_contact(const Beads& b, int i, double overlap, double nx, do
   c.rvz = b.vz[i] - wall_velocity + (rwx * ny - rwy * nx);
   c.radius_eff = wall_radius == 0 ? ri : ri * wall_radius / (ri + wall_radius);
   c.mass_eff = b.mass[i];
-  c.area_radius = 2 * ri;
-  c.to_contact = ri - 0.5 * overlap;
+  set_wall_contact_extent(c, ri);
   return c;
 }
 

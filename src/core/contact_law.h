@@ -173,8 +173,7 @@ struct ContactBatch {
     c.rvx = vx[k]; c.rvy = vy[k]; c.rvz = vz[k];
     c.radius_eff = radius_eff[k];
     c.mass_eff = mass_eff[k];
-    c.area_radius = 2 * bead_radius;
-    c.to_contact = bead_radius - 0.5 * c.overlap;
+    set_wall_contact_extent(c, bead_radius);
     return c;
   }
   // hertz_mindlin of every contact added: the forces and the updated springs

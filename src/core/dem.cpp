@@ -348,17 +348,17 @@ void DemSystem::wall_contacts(const int* which, int count) {
     double* __restrict sx = spring_x[w]; double* __restrict sy = spring_y[w]; double* __restrict sz = spring_z[w];
     for (int k = first[w]; k < first[w + 1]; ++k) {
       const int i = batch_bead[k];
+      const double ri = rad[i];
       sx[i] = batch.xi_x[k];
       sy[i] = batch.xi_y[k];
       sz[i] = batch.xi_z[k];
       const double overlap = batch.overlap[k];
       // the deepest so far without a division at every contact (a report, not the law)
-      if (overlap > deepest_.overlap_fraction * (2 * rad[i])) {
-        const double fraction = overlap / (2 * rad[i]);
+      if (overlap > deepest_.overlap_fraction * (2 * ri)) {
+        const double fraction = overlap / (2 * ri);
         if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
       }
-      growth[k] = exchange_.record_contact(batch.wall_contact(k, rad[i]), wall_area[i], wall_contact_type(w));
-      const double ri = rad[i];
+      growth[k] = exchange_.record_contact(batch.wall_contact(k, ri), wall_area[i], wall_contact_type(w));
       fx[i] += wfx[k]; fy[i] += wfy[k]; fz[i] += wfz[k];
       tx[i] += ri * (wny[k] * ftz[k] - wnz[k] * fty[k]);
       ty[i] += ri * (wnz[k] * ftx[k] - wnx[k] * ftz[k]);
