@@ -9,10 +9,12 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/checkpoint_file.h"
 #include "core/bed.h"
 #include "core/config.h"
+#include "core/direct_sum.h"
 #include "core/field.h"
 #include "core/lammps_data.h"
 #include "core/step_guard.h"
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   bool timed_reference = false;  // time the reference field path (after a production warm-up)
   int field_snapshots = 0;  // after the timed run: RMS relative error of the field at this many instants
   std::string heights_file, lammps_file, name = "mechanics";
+  std::string coulomb_file;  // the beads' charges and Coulomb forces (direct sum), for LAMMPS on a charged bed
   bool guards = false;
   std::string settled_file;  // a checkpoint of the settled bed: read if it exists, else written (saves the settling)
   std::string save_file;     // a checkpoint of the state at the end (scripts/bench's charged beds)
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
     else if (arg == "--timed") timed = std::atof(v.c_str());
     else if (arg == "--heights") heights_file = v;
     else if (arg == "--export-lammps") lammps_file = v;
+    else if (arg == "--export-coulomb") coulomb_file = v;
     else if (arg == "--name") name = v;
     else if (arg == "--jitter") jitter = std::atof(v.c_str());
     else if (arg == "--settled") settled_file = v;
@@ -105,6 +109,28 @@ int main(int argc, char** argv) {
     std::ofstream f(lammps_file);
     tribo::write_lammps_data(f, "settled tribo_rig bed, seed " + std::to_string(config.seed), system.beads(),
                              config.bead_material.density, config.box_radius + 1e-3, -0.005, 0.3);
+  }
+  if (!coulomb_file.empty()) {
+    // each bead's charge and the Coulomb force on it from all the others (the direct sum, docs/model.md §4;
+    // no applied field), so that LAMMPS can run the same charged bed: its forces held (fix addforce) or its
+    // charges held (pair coul/cut). scripts/bench reads it.
+    const tribo::Beads& b = static_cast<const tribo::DemSystem&>(system).beads();
+    std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
+    tribo::direct_field(b, ex.data(), ey.data(), ez.data());
+    std::FILE* f = std::fopen(coulomb_file.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "tribo_bench: cannot write %s\n", coulomb_file.c_str());
+      return 1;
+    }
+    std::fprintf(f, "# id charge_C fx_N fy_N fz_N: the Coulomb force on each bead from the others, t = %.9g s\n",
+                 system.time());
+    for (std::size_t i = 0; i < b.size(); ++i)
+      std::fprintf(f, "%zu %.17g %.17g %.17g %.17g\n", i + 1, b.charge[i], b.charge[i] * ex[i], b.charge[i] * ey[i],
+                   b.charge[i] * ez[i]);
+    if (std::fclose(f) != 0) {
+      std::fprintf(stderr, "tribo_bench: cannot write %s\n", coulomb_file.c_str());
+      return 1;
+    }
   }
   const double dt = config.time_step;
   const std::uint64_t warm_steps = static_cast<std::uint64_t>(warm / dt);

@@ -1,7 +1,8 @@
 """tribo_tools.lammps and the rig values it takes from config/rig.yaml: a data file written and read back
 is the same beads, digit for digit, and tribo_collide reads it so too; the rig values are the yaml's; the
 reference input's world is read from its lines, and its edits change those lines alone; scripts/bench's
-charged beds are made in stages that an interrupted bench resumes from."""
+charged beds are made in stages that an interrupted bench resumes from, and LAMMPS runs them with the
+Coulomb forces or charges that tribo_bench exports."""
 import math
 import os
 import shutil
@@ -13,7 +14,7 @@ from unittest import mock
 import yaml
 
 from tribo_tools import UserError
-from tribo_tools.lammps import bench, files, peer
+from tribo_tools.lammps import bench, files, peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, package_root
 
@@ -131,7 +132,10 @@ class PeerInputTest(unittest.TestCase):
         lines = set(self.text.splitlines())
         for edited, gone in ((peer.without_wiggle(self.text), 2), (peer.without_gravity(self.text), 1),
                              (peer.keeping_data_velocities(self.text), 1),
-                             (peer.with_cylinder_radius(self.text, 0.09), 1)):
+                             (peer.with_cylinder_radius(self.text, 0.09), 1),
+                             # the velocity line; and the atom style and both pair lines
+                             (peer.with_held_forces(self.text, ["a", "b", "c"]), 1),
+                             (peer.with_held_charges(self.text, 0.3), 4)):
             self.assertEqual(len(lines - set(edited.splitlines())), gone, edited)
         self.assertNotIn("wiggle", commands(peer.without_wiggle(self.text)))
         self.assertEqual(peer.world(peer.with_cylinder_radius(self.text, 0.09)).cylinder_radius, 0.09)
@@ -151,6 +155,61 @@ class PeerInputTest(unittest.TestCase):
         for alpha in (0.2, 0.6):
             self.assertAlmostEqual(peer.tsuji_polynomial(peer.lammps_restitution_for(alpha)), alpha, delta=1e-12)
 
+
+
+class HeldBedTest(unittest.TestCase):
+    """scripts/bench runs LAMMPS on a charged bed with its Coulomb forces held, or its charges: the forces
+    tribo_bench exports are the ones LAMMPS's own pair coul/cut sums from the exported charges, and the
+    edited input holds them on the beads they belong to."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="held_bed_test_")
+        self.rig = RigValues()
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_lammps_sums_the_exported_charges_to_the_exported_forces(self):
+        args = ["--set", "bed.settle_time_max=0.2", "--set", "charging.enabled=true",
+                "--set", "charging.initial_charge=2e-10"]
+        bed = bench.HeldBed(self.rig, 95, args, self.dir)
+        coulomb = files.read_coulomb(os.path.join(self.dir, "coulomb_95.txt"), 95)
+        self.assertEqual(coulomb.charges, [2e-10] * 95)
+        with open(os.path.join(bed.charges_dir, "forces.in"), "w") as f:
+            f.write(f"units si\natom_style hybrid sphere charge\nboundary f f f\nnewton off\n"
+                    f"read_data {peer.bed_data_name(95)}\npair_style coul/cut {bed.cutoff!r}\npair_coeff * *\n"
+                    f"neighbor 0.0005 bin\nrun 0\n"
+                    f"write_dump all custom forces.dump id fx fy fz modify format float %.17g\n")
+        runner.run("forces.in", bed.charges_dir)
+        frame = files.read_dump(os.path.join(bed.charges_dir, "forces.dump"))[-1]
+        theirs = {int(i): (fx, fy, fz) for i, fx, fy, fz in frame.rows}
+        self.assertEqual(sorted(theirs), list(range(1, 96)))
+        for i, ours in enumerate(coulomb.forces, 1):
+            # the two codes' Coulomb constants differ by 5e-6 (LAMMPS's si units: 8.9876e9)
+            self.assertLess(math.dist(theirs[i], ours), 2e-5 * math.hypot(*ours), f"bead {i}")
+
+    def test_the_held_forces_act_on_their_own_beads(self):
+        world = peer.world(peer.reference_input())
+        beads = files.Beads(diameters=[2 * self.rig.bead_radius] * 3, densities=[self.rig.bead_density] * 3,
+                            states=[(-0.01, 0.0, 0.02) + (0.0,) * 6, (0.0, 0.01, 0.03) + (0.0,) * 6,
+                                    (0.01, 0.0, 0.04) + (0.0,) * 6],
+                            bounds=((-0.03, 0.03), (-0.03, 0.03), (-0.005, 0.06)))  # in the air, apart
+        files.write_data(os.path.join(self.dir, peer.bed_data_name(3)), beads)
+        held = [(1e-5, -2e-5, 3e-5), (-4e-6, 5e-6, -6e-6), (7e-7, 8e-7, 9e-7)]  # N
+        names = [f"held_f{axis}.txt" for axis in "xyz"]
+        for k, name in enumerate(names):
+            files.write_atomfile(os.path.join(self.dir, name), [f[k] for f in held], "test forces")
+        with open(os.path.join(self.dir, "held.in"), "w") as f:
+            f.write(peer.with_held_forces(peer.reference_input(), names)
+                    + "write_dump all custom forces.dump id fx fy fz modify format float %.17g\n")
+        runner.run("held.in", self.dir, {"N": 3, "warm": 0, "steps": 0})
+        frame = files.read_dump(os.path.join(self.dir, "forces.dump"))[-1]
+        weight = self.rig.bead_density * 4 / 3 * math.pi * self.rig.bead_radius ** 3 * world.gravity  # N
+        for i, fx, fy, fz in frame.rows:
+            expected = held[int(i) - 1]
+            self.assertAlmostEqual(fx, expected[0], delta=1e-15)
+            self.assertAlmostEqual(fy, expected[1], delta=1e-15)
+            self.assertAlmostEqual(fz, expected[2] - weight, delta=1e-15)
 
 
 class ChargedBedTest(unittest.TestCase):

@@ -15,6 +15,14 @@ fixed_ or block_ chooses the stepper (integration.stepper); a plain name runs th
 and fine_share, the share of bead-steps on the fine (1 µs) level, and touching_share, the share of
 bead-steps of beads in a contact at their plan's start (block stepper; −1 for the fixed one): a bead in
 contact stays on the fine level whatever the plan.
+A charged case also times LAMMPS on the charged bed itself, which its ratio_vs_lammps (the settled bed, a
+granular gas) does not: lammps_held_forces_ns_per_particle_step, LAMMPS's mechanics with each bead's Coulomb
+force as it was at the checkpoint held on it (fix addforce; the contact load of the charged bed at the cost of
+mechanics alone), in the same repetitions, with ratio_vs_lammps_held_forces and the beads at the side wall at
+the start and end of LAMMPS's run (the held forces keep them there, or the figure is not the charged bed's);
+and lammps_held_charges_ns_per_particle_step, LAMMPS with the beads' charges held and their Coulomb forces
+summed over every pair (pair coul/cut; no charge exchange), timed once on a short stretch, with
+ratio_vs_lammps_held_charges.
 """
 import argparse
 import glob
@@ -27,7 +35,7 @@ import sys
 import tempfile
 
 from tribo_tools import UserError
-from tribo_tools.lammps import peer, runner
+from tribo_tools.lammps import files, peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, executable, package_root
 
@@ -36,6 +44,10 @@ from tribo_tools.rig import RigValues, executable, package_root
 CHARGED_SECONDS = {95: 60.0, 764: 60.0}
 STAGE_SECONDS = 15.0  # s of sim time per stage of making a charged bed (each kept until the bed is made)
 CHARGED_SET = ["--set", "charging.enabled=true", "--set", "charging.relaxation_fraction=0"]
+
+HELD_WARM_STEPS = 1000  # LAMMPS's steps on a charged bed before its timed run (its contact histories form)
+HELD_CHARGES_WORK = 10 ** 6  # particle-steps of the held-charges run (every pair each step: about 6 s at 764 beads)
+AT_WALL = 1e-5  # m: a bead whose centre is within this of R − r is at the side wall
 
 # the wider cup of the 10000-bead case: a 105 g bed in the 50 mm cup would be 60 mm deep
 WIDE_RADIUS = 0.09  # m
@@ -105,15 +117,77 @@ def charged_bed(rig, beads, box, settled, path=None, seconds=None, stage_seconds
     os.replace(previous, path)
 
 
+def side_wall_beads(states, world, radii):
+    """How many beads sit at the side wall (centre within AT_WALL of R − r)."""
+    return sum(1 for state, r in zip(states, radii)
+               if math.hypot(state[0], state[1]) > world.cylinder_radius - r - AT_WALL)
+
+
+class HeldBed:
+    """A charged bed, as LAMMPS runs it: the checkpoint's beads (tribo_bench --export-lammps and
+    --export-coulomb) in two working directories, one with the Coulomb forces held (three atomfiles), one
+    with the charges (a hybrid data file)."""
+
+    def __init__(self, rig, beads, ours_args, work):
+        self.beads = beads
+        self.forces_dir = os.path.join(work, f"held_forces_{beads}")
+        self.charges_dir = os.path.join(work, f"held_charges_{beads}")
+        for d in (self.forces_dir, self.charges_dir):
+            os.makedirs(d, exist_ok=True)
+        data = os.path.join(self.forces_dir, peer.bed_data_name(beads))
+        coulomb_path = os.path.join(work, f"coulomb_{beads}.txt")
+        subprocess.run(command("tribo_bench", rig, "--bed-mass", str(rig.mass_of_beads(beads)), "--warm", "0",
+                               "--timed", "0.000001", *ours_args, "--export-lammps", data,
+                               "--export-coulomb", coulomb_path), check=True, capture_output=True)
+        self.data = files.read_data(data)
+        coulomb = files.read_coulomb(coulomb_path, beads)
+        self.atomfiles = [f"held_f{axis}.txt" for axis in "xyz"]
+        for k, name in enumerate(self.atomfiles):
+            files.write_atomfile(os.path.join(self.forces_dir, name), [f[k] for f in coulomb.forces],
+                                 f"the {'xyz'[k]} component of each bead's Coulomb force, N")
+        files.write_data(os.path.join(self.charges_dir, peer.bed_data_name(beads)), self.data, coulomb.charges)
+        # every pair: the box's diagonal
+        self.cutoff = math.sqrt(sum((hi - lo) ** 2 for lo, hi in self.data.bounds))
+        self.radii = [d / 2 for d in self.data.diameters]
+
+    def run_held_forces(self, text, world, timed_steps):
+        """LAMMPS's ns per particle-step with the forces held, and the beads at the side wall at its start
+        and end."""
+        dump = "held_forces_end.dump"
+        with open(os.path.join(self.forces_dir, peer.REFERENCE_NAME), "w") as dst:
+            dst.write(peer.with_held_forces(text, self.atomfiles)
+                      + f"write_dump all custom {dump} id x y z modify format float %.17g\n")
+        output = runner.run(peer.REFERENCE_NAME, self.forces_dir,
+                            {"N": self.beads, "warm": HELD_WARM_STEPS, "steps": timed_steps})
+        end = files.read_dump(os.path.join(self.forces_dir, dump))[-1]
+        ids, xs, ys = end.column("id"), end.column("x"), end.column("y")
+        positions = [(xs[k], ys[k]) for k in sorted(range(len(ids)), key=ids.__getitem__)]
+        return runner.ns_per_particle_step(output), [side_wall_beads(self.data.states, world, self.radii),
+                                                     side_wall_beads(positions, world, self.radii)]
+
+    def run_held_charges(self, text):
+        """LAMMPS's ns per particle-step with the charges held (every pair's Coulomb force, each step)."""
+        with open(os.path.join(self.charges_dir, peer.REFERENCE_NAME), "w") as dst:
+            dst.write(peer.with_held_charges(text, self.cutoff))
+        steps = max(100, HELD_CHARGES_WORK // self.beads)
+        output = runner.run(peer.REFERENCE_NAME, self.charges_dir, {"N": self.beads, "warm": 100, "steps": steps})
+        return runner.ns_per_particle_step(output), steps
+
+
 def box_radius(world, beads):
     """m: the cup of both codes, the reference input's but for the 10^4-bead bed"""
     return WIDE_RADIUS if beads > WIDE_BEADS else world.cylinder_radius
 
 
+def bed_input(reference_text, world, beads):
+    """The reference input with the cup of a bed of `beads` beads."""
+    radius = box_radius(world, beads)
+    return peer.with_cylinder_radius(reference_text, radius) if radius != world.cylinder_radius else reference_text
+
+
 def run_lammps(reference_text, world, beads, warm_steps, timed_steps, workdir):
     """LAMMPS's ns per particle-step on the settled bed workdir/beads_N.data, timed after warm_steps."""
-    radius = box_radius(world, beads)
-    text = peer.with_cylinder_radius(reference_text, radius) if radius != world.cylinder_radius else reference_text
+    text = bed_input(reference_text, world, beads)
     with open(os.path.join(workdir, peer.REFERENCE_NAME), "w") as dst:
         dst.write(text)
     output = runner.run(peer.REFERENCE_NAME, workdir, {"N": beads, "warm": warm_steps, "steps": timed_steps})
@@ -175,6 +249,7 @@ def bench(args):
     world = peer.world(reference)
     dt = rig.time_step  # s: our step; both codes run the same number of steps
     results = []
+    held_beds = {}  # beads: the charged bed as LAMMPS runs it, and its held-charges figure (once per bed)
     with tempfile.TemporaryDirectory() as work:
         for name in args.cases.split(","):
             # fixed_… and block_… choose the stepper (integration.stepper); a plain name runs the default
@@ -214,7 +289,12 @@ def bench(args):
             # every run of every case with these beads starts from one settled bed, settled once (10^4
             # beads take minutes), which LAMMPS gets too
             ours_args += ["--settled", charged_file(beads) if charged else os.path.join(work, f"settled_{beads}.ckpt")]
+            if charged and beads not in held_beds:
+                log(f"{name}: the charged bed for LAMMPS (its forces held, and its charges held)")
+                held_beds[beads] = [HeldBed(rig, beads, ours_args, work), None]
+            held_bed = held_beds[beads][0] if charged else None
             ours, theirs, rtf, rss, errors, fine, touching = [], [], [], [], [], [], []
+            held, side_wall = [], []
             for rep in range(reps):
                 log(f"{name}: repetition {rep + 1}/{reps}")
                 o = run_ours(rig, beads, warm_steps * dt, timed_steps * dt,
@@ -230,6 +310,12 @@ def bench(args):
                     errors.append(o["field_rms_error"])
                 theirs.append(run_lammps(reference, world, beads, warm_steps, timed_steps, work))
                 log(f"  ours {ours[-1]:.2f} ns, LAMMPS {theirs[-1]:.2f} ns per particle-step")
+                if charged:
+                    t, wall_beads = held_bed.run_held_forces(bed_input(reference, world, beads), world, timed_steps)
+                    held.append(t)
+                    side_wall.append(wall_beads)
+                    log(f"  LAMMPS with the Coulomb forces held {t:.2f} ns per particle-step; beads at the side "
+                        f"wall {wall_beads[0]} at its start, {wall_beads[1]} at its end")
             ratios = [a / b for a, b in zip(ours, theirs)]
             case = {
                 "name": name, "beads": beads, "stepper": o["stepper"],
@@ -244,6 +330,19 @@ def bench(args):
                 "peak_rss_mb": round(max(rss), 2),
                 "repetitions": reps, "timed_steps": timed_steps, "warm_steps": warm_steps,
             }
+            if charged:
+                case["lammps_held_forces_ns_per_particle_step"] = round(statistics.median(held), 3)
+                case["ratio_vs_lammps_held_forces"] = round(statistics.median(a / b for a, b in zip(ours, held)), 4)
+                # (the fewest of the repetitions, at the start and at the end)
+                case["lammps_held_forces_side_wall_beads"] = [min(w[k] for w in side_wall) for k in (0, 1)]
+                case["lammps_held_forces_warm_steps"] = HELD_WARM_STEPS
+                if held_beds[beads][1] is None:
+                    log(f"{name}: LAMMPS with the charges held (every pair), a short stretch")
+                    held_beds[beads][1] = held_bed.run_held_charges(bed_input(reference, world, beads))
+                t, steps = held_beds[beads][1]
+                case["lammps_held_charges_ns_per_particle_step"] = round(t, 3)
+                case["ratio_vs_lammps_held_charges"] = round(statistics.median(ours) / t, 5)
+                case["lammps_held_charges_timed_steps"] = steps
             if kind == "full" and not charged and stepper != "block":  # (the field's figures: once per bed)
                 # the reference path (direct sum every step and at every contact), a short stretch after
                 # the same (production) warm-up

@@ -1,5 +1,7 @@
 """LAMMPS files: data files (atom_style sphere), which both codes read (LAMMPS's read_data, our
-tribo_collide --data), written and read back here; and `dump custom` files, read. SI units."""
+tribo_collide --data), written and read back here, and written with charges (atom_style hybrid sphere
+charge); per-atom value files (`variable … atomfile`); tribo_bench --export-coulomb's charges and forces,
+read; and `dump custom` files, read. SI units."""
 from dataclasses import dataclass
 
 from tribo_tools import UserError
@@ -17,15 +19,24 @@ class Beads:
     title: str = "tribo_rig beads"
 
 
-def write_data(path, beads):
-    """Writes `beads` as a data file; repr keeps every digit, so both codes start from the same state."""
+def write_data(path, beads, charges=None):
+    """Writes `beads` as a data file; repr keeps every digit, so both codes start from the same state.
+    With `charges` (C, per bead) the file is for atom_style hybrid sphere charge (LAMMPS only)."""
+    if charges is not None and len(charges) != len(beads.states):
+        raise UserError("%d charges for %d beads" % (len(charges), len(beads.states)))
     with open(path, "w") as f:
         f.write(f"{beads.title}\n\n{len(beads.states)} atoms\n1 atom types\n")
         for axis, (lo, hi) in zip(AXES, beads.bounds):
             f.write(f"{lo!r} {hi!r} {axis}lo {axis}hi\n")
-        f.write("\nAtoms # sphere\n\n")  # id type diameter density x y z
-        for i, (diameter, density, state) in enumerate(zip(beads.diameters, beads.densities, beads.states), 1):
-            f.write(f"{i} 1 {diameter!r} {density!r} " + " ".join(repr(float(x)) for x in state[:3]) + "\n")
+        if charges is None:
+            f.write("\nAtoms # sphere\n\n")  # id type diameter density x y z
+            for i, (diameter, density, state) in enumerate(zip(beads.diameters, beads.densities, beads.states), 1):
+                f.write(f"{i} 1 {diameter!r} {density!r} " + " ".join(repr(float(x)) for x in state[:3]) + "\n")
+        else:
+            f.write("\nAtoms # hybrid\n\n")  # id type x y z diameter density q
+            for i, (diameter, density, state, q) in enumerate(zip(beads.diameters, beads.densities, beads.states,
+                                                                  charges), 1):
+                f.write(f"{i} 1 " + " ".join(repr(float(x)) for x in state[:3]) + f" {diameter!r} {density!r} {q!r}\n")
         f.write("\nVelocities\n\n")  # id vx vy vz wx wy wz
         for i, state in enumerate(beads.states, 1):
             f.write(f"{i} " + " ".join(repr(float(x)) for x in state[3:]) + "\n")
@@ -80,6 +91,38 @@ def read_data(path):
     return Beads(diameters=[a[1] for a in atoms], densities=[a[2] for a in atoms],
                  states=[tuple(a[3:] + rows["Velocities"].get(i, still)) for i, a in zip(ids, atoms)],
                  bounds=tuple(header["bounds"][a] for a in AXES), title=lines[0].strip())
+
+
+def write_atomfile(path, values, what):
+    """Writes one value per atom (ids 1..N) as a file `variable NAME atomfile` reads; `what` says what it holds."""
+    with open(path, "w") as f:
+        f.write(f"# {what}\n{len(values)}\n")
+        for i, value in enumerate(values, 1):
+            f.write(f"{i} {float(value)!r}\n")
+
+
+@dataclass
+class Coulomb:
+    """tribo_bench --export-coulomb's file: each bead's charge and the Coulomb force on it from the others."""
+    charges: list  # C, per bead
+    forces: list  # N, per bead (fx, fy, fz)
+
+
+def read_coulomb(path, beads):
+    """The Coulomb file of a bed of `beads` beads (lines: id charge fx fy fz, ids 1..N in order)."""
+    charges, forces = [], []
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            words = line.split("#", 1)[0].split()
+            if not words:
+                continue
+            if len(words) != 5 or int(words[0]) != len(charges) + 1:
+                raise UserError("%s:%d: expected 'id charge fx fy fz' for atom %d" % (path, number, len(charges) + 1))
+            charges.append(float(words[1]))
+            forces.append(tuple(float(w) for w in words[2:]))
+    if len(charges) != beads:
+        raise UserError("%s holds %d beads, not %d" % (path, len(charges), beads))
+    return Coulomb(charges=charges, forces=forces)
 
 
 @dataclass

@@ -163,6 +163,31 @@ def keeping_data_velocities(text):
     return _edit(text, r"^velocity all set 0 0 0[ \t]*\n?", "", 1, "'velocity all set 0 0 0' lines")
 
 
+def with_held_forces(text, atomfiles):
+    """The input with a force held on each atom (fix addforce; `atomfiles`: the three files of its x, y and z
+    components, N, as files.write_atomfile writes them), the beads keeping the data file's velocities: a
+    charged bed's Coulomb forces frozen, at the cost of mechanics alone."""
+    text = keeping_data_velocities(text)
+    # atomfile variables look atoms up by id
+    text = _edit(text, r"^atom_style sphere[ \t]*$", "atom_style sphere\natom_modify map array", 1,
+                 "'atom_style sphere' lines")
+    held = "".join(f"variable held_f{axis} atomfile {name}\n" for axis, name in zip("xyz", atomfiles))
+    held += "fix held_forces all addforce v_held_fx v_held_fy v_held_fz\n"
+    return _edit(text, r"^(fix \S+ all gravity .*\n)", "\\1" + held, 1, "fix gravity lines")
+
+
+def with_held_charges(text, cutoff):
+    """The input with a charge on each atom (the data file's, atom_style hybrid sphere charge, as
+    files.write_data writes it with charges) and their Coulomb forces, every pair within `cutoff` m
+    (pair coul/cut, beside the contact law), the beads keeping the data file's velocities."""
+    text = keeping_data_velocities(text)
+    text = _edit(text, r"^atom_style sphere[ \t]*$", "atom_style hybrid sphere charge", 1, "'atom_style sphere' lines")
+    text = _edit(text, r"^pair_style granular[ \t]*$", f"pair_style hybrid/overlay granular coul/cut {cutoff!r}", 1,
+                 "'pair_style granular' lines")
+    return _edit(text, r"^pair_coeff \* \* (.*\n)", "pair_coeff * * granular \\1pair_coeff * * coul/cut\n", 1,
+                 "'pair_coeff * *' lines")
+
+
 def peer_input(kind, reference_text, rig):
     """The peer's input: the reference as shipped ("reference") or with docs/model.md's law ("model",
     the contact constants our core forms from `rig`'s rig.yaml)."""
