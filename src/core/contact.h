@@ -74,11 +74,13 @@ inline Contact wall_contact(const Beads& b, int i, double overlap, double nx, do
   c.nx = nx;
   c.ny = ny;
   c.nz = nz;
-  // v_i − v_wall + R_i ω_i × n̂
+  // v_i − v_wall + R_i ω_i × n̂. The cross product's FMAs are written out: which of its two products GCC
+  // fuses otherwise follows the code around the call (a change to the wall loop's stores flipped it for
+  // the side wall's z component, and every charged run then differed from its last bit on)
   const double rwx = ri * b.wx[i], rwy = ri * b.wy[i], rwz = ri * b.wz[i];
-  c.rvx = b.vx[i] + (rwy * nz - rwz * ny);
-  c.rvy = b.vy[i] + (rwz * nx - rwx * nz);
-  c.rvz = b.vz[i] - wall_velocity + (rwx * ny - rwy * nx);
+  c.rvx = b.vx[i] + std::fma(rwy, nz, -(rwz * ny));
+  c.rvy = b.vy[i] + std::fma(rwz, nx, -(rwx * nz));
+  c.rvz = b.vz[i] - wall_velocity + std::fma(rwx, ny, -(rwy * nx));
   c.radius_eff = wall_radius == 0 ? ri : ri * wall_radius / (ri + wall_radius);
   c.mass_eff = b.mass[i];
   set_wall_contact_extent(c, ri);

@@ -127,7 +127,9 @@ TEST(BlockStepperTest, ABeadBeadCollisionEndsAsOnTheFixedPath) {
     EXPECT_EQ(b.beads.wz, a.beads.wz);
     EXPECT_EQ(b.beads.wy, a.beads.wy);
     EXPECT_EQ(b.spring, a.spring);
-    if (offset > 0) EXPECT_GT(a.spring, 0.0);
+    if (offset > 0) {
+      EXPECT_GT(a.spring, 0.0);
+    }
     // after a flight of 6 radii (the pre-contact states differ in their last bits)
     const PairOutcome far_a = collide(fixed, 6 * r, offset, false), far_b = collide(block, 6 * r, offset, false);
     for (int i = 0; i < 2; ++i) {

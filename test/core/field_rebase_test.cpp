@@ -54,13 +54,6 @@ void fly(Beads& b, FieldSolver& field, std::uint64_t& step) {
   field.update(b, ++step);
 }
 
-double error_against_direct_sum(const Beads& b, const FieldSolver& field) {
-  std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
-  direct_field(b, ex.data(), ey.data(), ez.data());
-  return field_error(field.ex.data(), field.ey.data(), field.ez.data(), ex.data(), ey.data(), ez.data(), b.size())
-      .rms_relative;
-}
-
 // A bed on its lines for 60 steps (a slope from the sums at 1 and 50); then bead 7 reverses (as at an
 // impact) if `bounce`, and gains `charge_gain` of its charge; the beads fly on to step 99, before the next
 // sum on the clock. The field's error against the direct sum at each step from 61 on, and the early
