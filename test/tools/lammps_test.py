@@ -188,6 +188,17 @@ class HeldBedTest(unittest.TestCase):
             # the two codes' Coulomb constants differ by 5e-6 (LAMMPS's si units: 8.9876e9)
             self.assertLess(math.dist(theirs[i], ours), 2e-5 * math.hypot(*ours), f"bead {i}")
 
+    def test_a_wrong_coulomb_line_is_named_with_its_number(self):
+        path = os.path.join(self.dir, "coulomb.txt")
+        with open(path, "w") as f:
+            f.write("# id charge fx fy fz\n1 1e-10 0 0 0\n2 1e-10 zero 0 0\n")
+        with self.assertRaisesRegex(UserError, "coulomb.txt:3: expected 'id charge fx fy fz' for atom 2"):
+            files.read_coulomb(path, 2)
+        with self.assertRaisesRegex(UserError, "holds 1 beads, not 2"):
+            with open(path, "w") as f:
+                f.write("1 1e-10 0 0 0\n")
+            files.read_coulomb(path, 2)
+
     def test_the_held_forces_act_on_their_own_beads(self):
         world = peer.world(peer.reference_input())
         beads = files.Beads(diameters=[2 * self.rig.bead_radius] * 3, densities=[self.rig.bead_density] * 3,

@@ -116,10 +116,14 @@ def read_coulomb(path, beads):
             words = line.split("#", 1)[0].split()
             if not words:
                 continue
-            if len(words) != 5 or int(words[0]) != len(charges) + 1:
+            try:
+                values = [float(w) for w in words]
+            except ValueError:
+                values = []
+            if len(values) != 5 or values[0] != len(charges) + 1:
                 raise UserError("%s:%d: expected 'id charge fx fy fz' for atom %d" % (path, number, len(charges) + 1))
-            charges.append(float(words[1]))
-            forces.append(tuple(float(w) for w in words[2:]))
+            charges.append(values[1])
+            forces.append(tuple(values[2:]))
     if len(charges) != beads:
         raise UserError("%s holds %d beads, not %d" % (path, len(charges), beads))
     return Coulomb(charges=charges, forces=forces)
