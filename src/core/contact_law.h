@@ -145,9 +145,10 @@ inline ContactForce hertz_mindlin(const Contact& c, const ContactConstants& cons
 
 
 // Many contacts of one material pair in one step, the law above in SIMD lanes: the contacts' geometry
-// and spring in, their forces and new spring out, one array a quantity. The charged bed keeps ~80 beads
-// pressed on the side wall at every step, and one contact at a time the law is a chain of square roots
-// and divisions, each waiting for the one before (45 ns a contact, perf); side by side they overlap.
+// and spring in, their forces and new spring out, one array a quantity. The charged beds keep their beads
+// pressed on the walls at every step (the 1 g bed ~80 contacts, the 8 g bed ~700), and one contact at a
+// time the law is a chain of square roots and divisions, each waiting for the one before (45 ns a contact,
+// perf); side by side they overlap.
 struct ContactBatch {
   // in: δ (m), n̂, relative velocity of the contact point (m/s), R_eff (m), m_eff (kg), spring (m)
   std::vector<double> overlap, nx, ny, nz, vx, vy, vz, radius_eff, mass_eff, xi_x, xi_y, xi_z;
