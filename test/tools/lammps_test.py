@@ -30,13 +30,19 @@ def awkward_beads(rig):
                        bounds=((-0.03, 0.03), (-0.03, 0.03), (-0.005, 0.06)), title="lammps_test beads")
 
 
-class LammpsFilesTest(unittest.TestCase):
+class WorkDirTest(unittest.TestCase):
+    """A test with a working directory of its own (self.dir, removed after it) and the rig values."""
+    prefix = "lammps_test_"
+
     def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="lammps_test_")
+        self.dir = tempfile.mkdtemp(prefix=self.prefix)
         self.rig = RigValues()
 
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
+
+
+class LammpsFilesTest(WorkDirTest):
 
     def test_a_data_file_written_and_read_back_is_the_same_beads(self):
         beads = awkward_beads(self.rig)
@@ -157,17 +163,11 @@ class PeerInputTest(unittest.TestCase):
 
 
 
-class HeldBedTest(unittest.TestCase):
+class HeldBedTest(WorkDirTest):
     """scripts/bench runs LAMMPS on a charged bed with its Coulomb forces held, or its charges: the forces
     tribo_bench exports are the ones LAMMPS's own pair coul/cut sums from the exported charges, and the
     edited input holds them on the beads they belong to."""
-
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="held_bed_test_")
-        self.rig = RigValues()
-
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+    prefix = "held_bed_test_"
 
     def test_lammps_sums_the_exported_charges_to_the_exported_forces(self):
         args = ["--set", "bed.settle_time_max=0.2", "--set", "charging.enabled=true",
@@ -223,20 +223,18 @@ class HeldBedTest(unittest.TestCase):
             self.assertAlmostEqual(fz, expected[2] - weight, delta=1e-15)
 
 
-class ChargedBedTest(unittest.TestCase):
+class ChargedBedTest(WorkDirTest):
     """scripts/bench's charged beds take hours to make (the 8 g bed): they are made in stages, each kept
     whole until the last, so that an interrupted bench resumes from the last stage made."""
 
+    prefix = "charged_bed_test_"
+
     def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="charged_bed_test_")
-        self.rig = RigValues()
+        super().setUp()
         self.path = os.path.join(self.dir, "charged_95.ckpt")
         self.settled = os.path.join(self.dir, "settled_95.ckpt")  # (settled and written by the first stage)
         self.args = (self.rig, 95, ["--set", "bed.settle_time_max=0.2"], self.settled, self.path, 0.003, 0.001)
         self.stages = [self.path + f".{t}s_in_0.001s_stages" for t in ("0.001", "0.002", "0.003")]
-
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
 
     def test_an_interrupted_making_resumes_from_the_last_stage(self):
         real_run = subprocess.run
