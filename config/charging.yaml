@@ -13,6 +13,7 @@ work_function_box: 4.90             # eV, [0, 20]: polypropylene; replaces rig.y
 # the field of the bead charges (docs/model.md §4; the production path meets its bound, see README)
 reference_field: false              # true or false: the direct all-pairs sum every step (the reference path, slow)
 field_threads: 2                    # integer in [1, 2]: threads of the production path's sums
+field_thread_beads: 2000            # beads, integer in [2, 100000000]: beds of fewer beads sum on one thread whatever field_threads says (the hand-over to the second costs more than half a sum there; the same field either way)
 field_refresh_interval: 30          # steps, integer in [1, 10000]: steps between sums of the field (its near part in a split bed)
 field_motion_tolerance: 2.0e-7      # m, [0, 0.001]: refresh early once the beads' RMS misfit against the field's extrapolation exceeds it, the block stepper's interval ending there (0: never)
 field_charge_tolerance: 1.0e-4      # [0, 1]: a bead's charge change is added to the field exactly once above this × mean |q| (0: every change)

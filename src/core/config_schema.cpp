@@ -306,6 +306,10 @@ void charging_keys(SchemaBuilder& k) {
       .flag("reference_field", "false", "the direct all-pairs sum every step (the reference path, slow)",
             TRIBO_AT(charging.field.reference));
   k.integer("field_threads", "2", 1, 2, "", "threads of the production path's sums", TRIBO_AT(charging.field.threads));
+  k.integer("field_thread_beads", "2000", 2, 1e8, "beads",
+            "beds of fewer beads sum on one thread whatever field_threads says (the hand-over to the second "
+            "costs more than half a sum there; the same field either way)",
+            TRIBO_AT(charging.field.thread_beads));
   k.integer("field_refresh_interval", "30", 1, 10000, "steps",
             "steps between sums of the field (its near part in a split bed)", TRIBO_AT(charging.field.refresh_interval));
   k.real("field_motion_tolerance", "2.0e-7", within(0, 1e-3), "m",

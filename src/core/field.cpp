@@ -184,12 +184,7 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
                 column_a_x_.data(), column_a_y_.data(), column_a_z_.data(), 0, split};
   PairJob second{single_x_.data(), single_y_.data(), single_z_.data(), single_q_.data(), n, fx, fy, fz,
                  column_b_x_.data(), column_b_y_.data(), column_b_z_.data(), split, n};
-  if (n < 256) {
-    run_pairs(&first);
-    run_pairs(&second);
-  } else {
-    run_in_two(helper(), run_pairs, &first, &second);
-  }
+  run_in_two(helper(n), run_pairs, &first, &second);
   const double scale = kCoulombConstant * 1e-10;  // k, and the charge scaling undone
   for (std::size_t i = 0; i < n; ++i) {
     fx[i] = scale * ((fx[i] + double(column_a_x_[i])) + double(column_b_x_[i]));
@@ -394,7 +389,7 @@ void FieldSolver::rebase(const Beads& b, std::uint64_t step) {
 
 void FieldSolver::refresh_near(const Beads& b, std::uint64_t step) {
   near_.begin(b, step);
-  near_field_.compute(b, helper(), near_.fresh_x.data(), near_.fresh_y.data(), near_.fresh_z.data());
+  near_field_.compute(b, helper(b.size()), near_.fresh_x.data(), near_.fresh_y.data(), near_.fresh_z.data());
   near_.finish(step);
   ++near_refreshes_;
 }

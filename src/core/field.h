@@ -175,7 +175,10 @@ class FieldSolver {
   // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
   void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step);
   void load_single(const Beads& beads);
-  HelperThread* helper() const { return settings_.threads > 1 ? helper_.get() : nullptr; }
+  // the second thread for a sum over a bed of n beads, if it is to take half
+  HelperThread* helper(std::size_t n) const {
+    return settings_.threads > 1 && n >= static_cast<std::size_t>(settings_.thread_beads) ? helper_.get() : nullptr;
+  }
   void combine(std::uint64_t step);
   double applied_normal(const Beads& beads, int i, const Contact& contact, const PlateCharge& plate) const;
 

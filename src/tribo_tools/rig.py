@@ -61,6 +61,13 @@ def default_charging_file():
     return os.path.join(package_root(), "config", "charging.yaml")
 
 
+def field_threads_for(beads, charging_file=None):
+    """The threads the production field's sums take for a bed of `beads` beads: charging.yaml's field_threads
+    from field_thread_beads beads on, one below (the C++ FieldSolver's rule)."""
+    c = _merge(_load_yaml(default_charging_file()), _load_yaml(charging_file) if charging_file else {})
+    return int(c["field_threads"]) if beads >= int(c["field_thread_beads"]) else 1
+
+
 class RigValues:
     """The few rig values the analysis and the LAMMPS tools need, read from a rig.yaml (a key left out keeps the
     package's default, as in the C++ loader)."""

@@ -281,9 +281,10 @@ TEST(BlockStepperTest, ARestoredBedStartsCharging) {
 }
 
 TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
-  // the 8 g bed: from 256 beads on the field's sums are split over the two threads
+  // the 8 g bed, its field's sums split over the two threads (by default its 764 beads sum on one)
   // (settled once: both start from its checkpoint)
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  c.charging.field.thread_beads = 256;
   DemSystem settled(c);
   build_settled_bed(settled, c);
   c.charging.field.threads = 1;
@@ -291,7 +292,7 @@ TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
   c.charging.field.threads = 2;
   DemSystem two(c);
   testing::restore_each(settled, {&one, &two});
-  ASSERT_GE(one.beads().size(), 256u);
+  ASSERT_GE(one.beads().size(), std::size_t(c.charging.field.thread_beads));
   ASSERT_EQ(one.beads().x, two.beads().x);
   one.run(30000);
   two.run(30000);

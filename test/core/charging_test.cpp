@@ -328,6 +328,7 @@ std::vector<double> charging_series(DemSystem s, int threads, double duration, d
                                     int split_beads = FieldSettings().split_beads) {
   FieldSettings field = RigConfig().charging.field;
   field.threads = threads;
+  field.thread_beads = 256;  // the 8 g bed's sums split over the two threads (by default on one)
   field.split_beads = split_beads;
   s.field().configure(field);
   std::vector<double> q;
@@ -350,7 +351,7 @@ TEST(ChargingTest, DoublingTheTunnellingDistanceHalvesTheInitialChargingRate) {
 TEST(ChargingTest, SameSeedSameChargeHistoryOnOneThreadAndOnTwo) {
   // one thread twice: identical; two threads: the field's halves are summed in the same order, so the
   // run is identical too (stronger than "the same Q(t) within statistical error"). 8 g: the field
-  // splits over two threads from 256 beads on.
+  // splits over two threads (charging_series: from 256 beads on).
   const DemSystem bed = settled_charging_bed(2e-7, 8e-3);
   const auto one = charging_series(bed, 1, 0.06, 0.01);
   const auto again = charging_series(bed, 1, 0.06, 0.01);

@@ -37,7 +37,7 @@ import tempfile
 from tribo_tools import UserError
 from tribo_tools.lammps import files, peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
-from tribo_tools.rig import RigValues, executable, package_root
+from tribo_tools.rig import RigValues, executable, field_threads_for, package_root
 
 # s of shaking with K_r = 0 before a charged case: the 8 g bed at 60 s is within ~7% of the charge it tends to
 # (Q = 9.3, 12.6, 14.2, 15.0 nC/g at 15, 30, 45, 60 s; docs/performance.md)
@@ -358,7 +358,7 @@ def bench(args):
                 fresh = run_ours(rig, beads, 0.0, dt, ours_args + ["--field-error", str(instants)])
                 case["fresh_field_rms_error"] = fresh["field_rms_error"]
                 case["field_split"] = o["field_split"]
-                case["field_threads"] = 2
+                case["field_threads"] = field_threads_for(beads)
             results.append(case)
             log(json.dumps(results[-1]))
     return results
