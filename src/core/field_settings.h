@@ -8,7 +8,8 @@ struct FieldSettings {
   int threads = 2;         // threads of the direct sums (1 or 2)
   // Beds of fewer beads sum on one thread whatever `threads` says: handing half a sum to the second thread
   // and waiting for it cost more than the half (2026-12-18, this 2-core virtual machine: the 8 g bed's
-  // 764 beads 0.75–0.8 of the time on one thread, 1500 beads the same or better on one; docs/performance.md).
+  // 764 beads 0.75 (block) and 0.84 (fixed) of the time on one thread, 1500 beads the same or better on one;
+  // docs/performance.md).
   int thread_beads = 2000;  // beads
   // the near part (the whole field in a bed too small to split): refreshed every `refresh_interval`
   // steps, and early once the beads' RMS misfit against its linear extrapolation exceeds

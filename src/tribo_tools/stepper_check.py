@@ -1,8 +1,8 @@
 """scripts/stepper_check: the block stepper against the fixed one on whole beds (docs/physics.md, "Block
-time steps"), or, with --against KEY=VALUE, the fixed path against itself with those settings (does a setting,
-a coarser time step say, change the bed beyond the spread between seeds?). For each bed, independent seeds
-are run on both paths with tribo_run, full physics, and the tools' own analysis reads each bag: the time-averaged mean and 95th-percentile bead heights, the
-bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate, K_pw = N_pw/(N_pp + N_pw)
+time steps"), or, with --against KEY=VALUE, the fixed path against itself with those settings (does a
+setting change the bed beyond the spread between seeds?). For each bed, independent seeds are run on both
+paths with tribo_run, full physics, and the tools' own analysis reads each bag: the time-averaged mean and
+95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate, K_pw = N_pw/(N_pp + N_pw)
 and the specific charge Q(t) at 2, 5 and 10 s. Each figure's two means must agree within 2σ of their
 difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON file; exit 1
 if a figure disagrees.
