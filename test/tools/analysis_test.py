@@ -12,7 +12,7 @@ import unittest
 import numpy as np
 import rosbag
 
-from study_fixtures import (BED_MASS, WALL_CLOCK_START, curve, load_yaml, simulate, tool,
+from study_fixtures import (BED_MASS, WALL_CLOCK_START, WorkDirTest, curve, load_yaml, simulate, tool,
                             write_instrument_bag)
 
 Q_INF = 20e-6  # C/kg (20 nC/g)
@@ -26,12 +26,8 @@ def analyse(out, *bags, expect=0):
     return result
 
 
-class FitTest(unittest.TestCase):
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="analysis_test_")
-
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+class FitTest(WorkDirTest):
+    prefix = "analysis_test_"
 
     def fit(self, noise, name):
         bag = os.path.join(self.dir, name + ".bag")
@@ -180,12 +176,8 @@ class SimulatedBagTest(unittest.TestCase):
         self.assertAlmostEqual(summary["specific_charge_final"] * NC, final, delta=1e-5 * abs(final))
 
 
-class JoinAndFailureTest(unittest.TestCase):
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="join_test_")
-
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+class JoinAndFailureTest(WorkDirTest):
+    prefix = "join_test_"
 
     def split(self, seed, first_until, second_from):
         """A 40 s instrument bag, and two bags of it: up to `first_until` s and from `second_from` s."""
@@ -235,13 +227,12 @@ class JoinAndFailureTest(unittest.TestCase):
             self.assertEqual(len(list(csv.reader(f))), 1 + 201)
 
 
-class BadInputTest(unittest.TestCase):
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="bad_input_test_")
-        self.out = os.path.join(self.dir, "out")
+class BadInputTest(WorkDirTest):
+    prefix = "bad_input_test_"
 
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+    def setUp(self):
+        super().setUp()
+        self.out = os.path.join(self.dir, "out")
 
     def refused(self, bag, phrase):
         result = analyse(self.out, bag, expect=1)

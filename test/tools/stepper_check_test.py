@@ -5,23 +5,20 @@ import contextlib
 import io
 import json
 import os
-import shutil
-import tempfile
 import unittest
 
-import study_fixtures  # noqa: F401 (TRIBO_BIN, the devel space on the path)
+from study_fixtures import WorkDirTest
 from tribo_tools import stepper_check
 
 SMALL_BED = ["--beds", "0.0003", "--seeds", "3", "--duration", "1"]  # 28 beads, 1 s of shaking
 
 
-class AgainstTest(unittest.TestCase):
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="stepper_check_test_")
-        self.out = os.path.join(self.dir, "check.json")
+class AgainstTest(WorkDirTest):
+    prefix = "stepper_check_test_"
 
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+    def setUp(self):
+        super().setUp()
+        self.out = os.path.join(self.dir, "check.json")
 
     def check(self, *args):
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):

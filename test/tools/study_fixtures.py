@@ -1,8 +1,12 @@
 """Bags the study tests write themselves: the instrument topics of a real rig (wall-clock stamps, never
-starting at 0) carrying a known charging curve Q_inf (1 - exp(-t/tau)) plus Gaussian noise."""
+starting at 0) carrying a known charging curve Q_inf (1 - exp(-t/tau)) plus Gaussian noise; and a test
+class with a working directory of its own."""
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
+import unittest
 
 import genpy
 import numpy as np
@@ -13,6 +17,17 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ.get("TRIBO_BIN", os.path.join(ROOT, "build", "devel", "lib", "tribo_rig"))
 WALL_CLOCK_START = 1.7e9  # s: a lab bag's stamps are wall-clock time
 BED_MASS = 1e-3  # kg
+
+
+class WorkDirTest(unittest.TestCase):
+    """A test with a working directory of its own, self.dir (its name from `prefix`), removed after it."""
+    prefix = "study_test_"
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix=self.prefix)
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
 
 
 def curve(t, q_inf, tau):

@@ -11,7 +11,7 @@ import tempfile
 import time
 import unittest
 
-from study_fixtures import BIN, ROOT, load_yaml
+from study_fixtures import BIN, ROOT, WorkDirTest, load_yaml
 
 SWEEP = os.path.join(BIN, "tribo_sweep")
 
@@ -21,13 +21,12 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
-class ResumeTest(unittest.TestCase):
-    def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="sweep_test_")
-        self.out = os.path.join(self.dir, "sweep")
+class ResumeTest(WorkDirTest):
+    prefix = "sweep_test_"
 
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
+    def setUp(self):
+        super().setUp()
+        self.out = os.path.join(self.dir, "sweep")
 
     def test_interrupted_sweep_started_again_redoes_nothing_that_finished(self):
         args = [SWEEP, "--bed-mass", "0.0003", "--set", "charging.relaxation_fraction=1e-7,2e-7,4e-7", "--seeds", "1",
