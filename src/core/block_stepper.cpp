@@ -36,6 +36,7 @@ constexpr double kStepSlack = 1e-6;     // m, a step's worth of motion below the
 
 double norm(double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); }
 
+
 // The plate's motion over the drive in force at `now`, from its state `p`: the larger of the present and
 // the target amplitude and frequency, and the ramp's rate of amplitude change.
 struct PlateBounds {
@@ -80,6 +81,105 @@ void flight_axis(std::size_t n, const double* __restrict flying_mask, const doub
     position[i] = flying ? x : position[i];
     velocity[i] = flying ? v : velocity[i];
   }
+}
+
+// The step's half kick over every bead, the flying ones masked (a plan with at least block_masked_share of
+// its beads active): branch-free over whole arrays, so that it vectorises, where the active list's loop
+// gathers bead by bead. An active bead takes the same operations as in that loop, so the run is the same.
+// (Not inlined: inlined, GCC 12 does not vectorise it.)
+__attribute__((noinline)) void masked_kick(
+    std::size_t n, const double* __restrict flying_mask, double half, const double* __restrict inv_mass,
+    const double* __restrict inv_inertia, const double* __restrict fx, const double* __restrict fy,
+    const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+    const double* __restrict tz, double* __restrict vx, double* __restrict vy, double* __restrict vz,
+    double* __restrict wx, double* __restrict wy, double* __restrict wz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool active = flying_mask[i] == 0;
+    const double a = half * inv_mass[i], w = half * inv_inertia[i];
+    const double kx = vx[i] + a * fx[i], ky = vy[i] + a * fy[i], kz = vz[i] + a * fz[i];
+    const double sx = wx[i] + w * tx[i], sy = wy[i] + w * ty[i], sz = wz[i] + w * tz[i];
+    vx[i] = active ? kx : vx[i];
+    vy[i] = active ? ky : vy[i];
+    vz[i] = active ? kz : vz[i];
+    wx[i] = active ? sx : wx[i];
+    wy[i] = active ? sy : wy[i];
+    wz[i] = active ? sz : wz[i];
+  }
+}
+
+// The active beads' forces set to gravity alone, torques to 0, the flying ones masked (as masked_kick)
+__attribute__((noinline)) void masked_gravity(
+    std::size_t n, const double* __restrict flying_mask, double gravity, const double* __restrict mass,
+    double* __restrict fx, double* __restrict fy, double* __restrict fz, double* __restrict tx,
+    double* __restrict ty, double* __restrict tz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool active = flying_mask[i] == 0;
+    fx[i] = active ? 0.0 : fx[i];
+    fy[i] = active ? 0.0 : fy[i];
+    fz[i] = active ? -mass[i] * gravity : fz[i];
+    tx[i] = active ? 0.0 : tx[i];
+    ty[i] = active ? 0.0 : ty[i];
+    tz[i] = active ? 0.0 : tz[i];
+  }
+}
+
+// F += q E on the active beads, the flying ones masked (as masked_kick)
+__attribute__((noinline)) void masked_coulomb(
+    std::size_t n, const double* __restrict flying_mask, const double* __restrict q, const double* __restrict ex,
+    const double* __restrict ey, const double* __restrict ez, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool active = flying_mask[i] == 0;
+    const double gx = fx[i] + q[i] * ex[i], gy = fy[i] + q[i] * ey[i], gz = fz[i] + q[i] * ez[i];
+    fx[i] = active ? gx : fx[i];
+    fy[i] = active ? gy : fy[i];
+    fz[i] = active ? gz : fz[i];
+  }
+}
+
+// The drift over every bead, the flying ones masked, with the active beads' survey for the step guards
+// and whether one of them left its reach (`left`), in eight fixed lanes as the fixed path's drift (the
+// survey's sum is only ever tested for being finite, so its order does not matter)
+__attribute__((noinline)) DriftSurvey masked_drift(
+    std::size_t n, const double* __restrict flying_mask, double h, double* __restrict x, double* __restrict y,
+    double* __restrict z, const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    const double* __restrict reach, const double* __restrict x0, const double* __restrict y0,
+    const double* __restrict z0, double slack, bool& left) {
+  constexpr std::size_t kLanes = 8;
+  double sum[kLanes] = {}, low[kLanes], high[kLanes], radial[kLanes] = {}, out[kLanes] = {};
+  for (std::size_t l = 0; l < kLanes; ++l) low[l] = HUGE_VAL, high[l] = -HUGE_VAL;
+  auto one = [&](std::size_t i, std::size_t l) {
+    const bool active = flying_mask[i] == 0;
+    const double nx = x[i] + h * vx[i], ny = y[i] + h * vy[i], nz = z[i] + h * vz[i];
+    x[i] = active ? nx : x[i];
+    y[i] = active ? ny : y[i];
+    z[i] = active ? nz : z[i];
+    // a flying bead's entries stand in as values that change no lane: +0, +inf, −inf, 0, and no reach
+    sum[l] += active ? (nx + ny + nz) + (vx[i] + vy[i] + vz[i]) : 0.0;
+    const double zl = active ? nz : HUGE_VAL, zh = active ? nz : -HUGE_VAL;
+    low[l] = zl < low[l] ? zl : low[l];
+    high[l] = zh > high[l] ? zh : high[l];
+    const double r2 = active ? nx * nx + ny * ny : 0.0;
+    radial[l] = r2 > radial[l] ? r2 : radial[l];
+    const double limit = reach[i] - slack;
+    const double dx = nx - x0[i], dy = ny - y0[i], dz = nz - z0[i];
+    const double limit2 = active ? limit * limit : HUGE_VAL;
+    out[l] = dx * dx + dy * dy + dz * dz > limit2 ? 1.0 : out[l];
+  };
+  const std::size_t blocked = n - n % kLanes;
+  for (std::size_t i0 = 0; i0 < blocked; i0 += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) one(i0 + l, l);
+  for (std::size_t i = blocked; i < n; ++i) one(i, i - blocked);
+  DriftSurvey s{0, HUGE_VAL, -HUGE_VAL, 0};
+  left = false;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    s.finite_sum += sum[l];
+    s.z_min = std::min(s.z_min, low[l]);
+    s.z_max = std::max(s.z_max, high[l]);
+    s.r2_max = std::max(s.r2_max, radial[l]);
+    left = left | (out[l] != 0);
+  }
+  return s;
 }
 
 }  // namespace
@@ -304,6 +404,7 @@ void DemSystem::begin_flights() {
   int active_count = 0;
   for (int i = 0; i < n; ++i) active_count += active[i];
   p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
+  p.masked = !p.dense && block_masked_share_ > 0 && n > 0 && double(active_count) >= block_masked_share_ * double(n);
   p.active_beads.clear();
   p.active_beads.reserve(n);  // (once: the most active plan may come late in a run)
   p.valid = true;
@@ -314,6 +415,7 @@ void DemSystem::begin_flights() {
     ++p.dense_plans;
     return;
   }
+  p.masked_plans += p.masked;
   // the flights' start: every bead as it is now, in the field it is in
   p.x0.assign(b.x.begin(), b.x.end());
   p.y0.assign(b.y.begin(), b.y.end());
@@ -354,7 +456,10 @@ void DemSystem::active_forces() {
     field_.add_moved_charges_of(b, act, na, steps_);  // (the flying beads' entries are where their flight began)
     field_.extrapolate_some(act, na, steps_);
   }
-  for (int c = 0; c < na; ++c) {  // §1
+  if (plan_.masked)  // §1
+    masked_gravity(b.size(), plan_.flying.data(), gravity_, b.mass.data(), b.fx.data(), b.fy.data(), b.fz.data(),
+                   b.tx.data(), b.ty.data(), b.tz.data());
+  else for (int c = 0; c < na; ++c) {
     const int i = act[c];
     b.fx[i] = 0;
     b.fy[i] = 0;
@@ -367,6 +472,11 @@ void DemSystem::active_forces() {
   if (!charging_) return;
   // §4: F = q E, the charges of now
   const double* q = b.charge.data();
+  if (plan_.masked && !field_.applied_active()) {
+    masked_coulomb(b.size(), plan_.flying.data(), q, field_.ex.data(), field_.ey.data(), field_.ez.data(),
+                   b.fx.data(), b.fy.data(), b.fz.data());
+    return;
+  }
   for (int c = 0; c < na; ++c) {
     const int i = act[c];
     b.fx[i] += q[i] * field_.ex[i];
@@ -402,7 +512,14 @@ void DemSystem::step_block() {
   const int* act = plan_.active_beads.data();
   const int na = static_cast<int>(plan_.active_beads.size());
   const double half = 0.5 * dt_;
+  const std::size_t n = b.size();
   auto kick = [&] {
+    if (plan_.masked) {
+      masked_kick(n, plan_.flying.data(), half, b.inv_mass.data(), b.inv_inertia.data(), b.fx.data(), b.fy.data(),
+                  b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.vx.data(), b.vy.data(), b.vz.data(),
+                  b.wx.data(), b.wy.data(), b.wz.data());
+      return;
+    }
     for (int c = 0; c < na; ++c) {
       const int i = act[c];
       const double a = half * b.inv_mass[i], w = half * b.inv_inertia[i];
@@ -418,7 +535,11 @@ void DemSystem::step_block() {
   // drift, the survey of the active beads for the step guards, and whether one left its reach
   DriftSurvey s{0, HUGE_VAL, -HUGE_VAL, 0};
   bool left_reach = false;
-  for (int c = 0; c < na; ++c) {
+  if (plan_.masked)
+    s = masked_drift(n, plan_.flying.data(), dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(),
+                     b.vz.data(), plan_.reach.data(), plan_.x0.data(), plan_.y0.data(), plan_.z0.data(), kStepSlack,
+                     left_reach);
+  else for (int c = 0; c < na; ++c) {
     const int i = act[c];
     b.x[i] += dt_ * b.vx[i];
     b.y[i] += dt_ * b.vy[i];

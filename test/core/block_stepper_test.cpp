@@ -301,6 +301,39 @@ TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
   EXPECT_GT(std::fabs(one.bead_charge()), 0.0);
 }
 
+TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
+  // integration.block_masked_share: a plan's kicks, drifts and forces over every bead with the flying ones
+  // masked give the run of the active list's loops, bit for bit, flying beads' held forces included (the
+  // charged 1 g bed shaken from settled; a share of 1e-9 masks every plan with flights and an active
+  // bead, 0 none), looked at every 151 steps, often within a masked plan
+  RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block);
+  DemSystem settled(c);
+  build_settled_bed(settled, c);
+  c.block_masked_share = 0;
+  DemSystem listed_loops(c);
+  c.block_masked_share = 1e-9;
+  DemSystem masked_loops(c);
+  testing::restore_each(settled, {&listed_loops, &masked_loops});
+  int within_masked = 0;
+  for (int look = 0; look < 200; ++look) {
+    listed_loops.run(151);
+    masked_loops.run(151);
+    const FlightPlan& plan = masked_loops.flight_plan();
+    within_masked += plan.valid && plan.masked;
+    const Beads& a = static_cast<const DemSystem&>(listed_loops).beads();
+    const Beads& b = static_cast<const DemSystem&>(masked_loops).beads();
+    for (auto field : {&Beads::x, &Beads::y, &Beads::z, &Beads::vx, &Beads::vy, &Beads::vz, &Beads::wx, &Beads::wy,
+                       &Beads::wz, &Beads::fx, &Beads::fy, &Beads::fz, &Beads::tx, &Beads::ty, &Beads::tz,
+                       &Beads::charge})
+      ASSERT_EQ(b.*field, a.*field) << "at step " << masked_loops.step_count();
+  }
+  EXPECT_GT(within_masked, 5);
+  EXPECT_EQ(listed_loops.flight_plan().masked_plans, 0u);
+  EXPECT_GT(masked_loops.flight_plan().masked_plans, 100u);
+  EXPECT_LT(masked_loops.flight_plan().active_bead_steps, masked_loops.flight_plan().bead_steps / 2);
+  EXPECT_NE(static_cast<const DemSystem&>(masked_loops).beads().z, static_cast<const DemSystem&>(settled).beads().z);
+}
+
 TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {
   const RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.2, true), RigConfig::Stepper::block);
   DemSystem s(c);
