@@ -252,6 +252,7 @@ void DemSystem::wall_contacts(const int* which, int count) {
     wall_candidates_.resize(kWallCount * beads_.size());
     wall_batch_beads_.resize(kWallCount * beads_.size());
     wall_area_growth_.resize(kWallCount * beads_.size());
+    wall_flags_.resize(kWallCount * beads_.size());
   }
   double* area[kWallCount], *spring_x[kWallCount], *spring_y[kWallCount], *spring_z[kWallCount];
   for (int w = 0; w < kWallCount; ++w) {
@@ -268,17 +269,40 @@ void DemSystem::wall_contacts(const int* which, int count) {
   int* __restrict on_side = on_plate + beads_.size();
   int* __restrict on_lid = on_side + beads_.size();
   int plate_count = 0, side_count = 0, lid_count = 0;
-  for (int c = 0; c < n; ++c) {
-    const int i = which ? which[c] : c;
+  const double* __restrict plate_area = area[kPlate];
+  const double* __restrict side_area = area[kSideWall];
+  const double* __restrict lid_area = area[kLid];
+  const auto candidate = [&](int i, int& plate, int& side, int& lid) {  // 1: a candidate of that wall
     const double ri = rad[i], reach = box_radius - ri;
-    const bool plate = ri - (z[i] - zp) > 0, side = x[i] * x[i] + y[i] * y[i] > reach * reach,
-               lid = lid_enabled & (z[i] + ri - lid_z > 0);
-    on_plate[plate_count] = i;
-    plate_count += plate | (area[kPlate][i] != 0);
-    on_side[side_count] = i;
-    side_count += side | (area[kSideWall][i] != 0);
-    on_lid[lid_count] = i;
-    lid_count += lid | (area[kLid][i] != 0);
+    plate = (ri - (z[i] - zp) > 0) | (plate_area[i] != 0);
+    side = (x[i] * x[i] + y[i] * y[i] > reach * reach) | (side_area[i] != 0);
+    lid = (lid_enabled & (z[i] + ri - lid_z > 0)) | (lid_area[i] != 0);
+  };
+  if (!which) {  // the whole bed (the fixed path, a dense plan): the tests over whole arrays first, in lanes
+    int* __restrict plate_flag = wall_flags_.data();
+    int* __restrict side_flag = plate_flag + n;
+    int* __restrict lid_flag = side_flag + n;
+    for (int i = 0; i < n; ++i) candidate(i, plate_flag[i], side_flag[i], lid_flag[i]);
+    for (int i = 0; i < n; ++i) {
+      on_plate[plate_count] = i;
+      plate_count += plate_flag[i];
+      on_side[side_count] = i;
+      side_count += side_flag[i];
+      on_lid[lid_count] = i;
+      lid_count += lid_flag[i];
+    }
+  } else {
+    for (int c = 0; c < n; ++c) {
+      const int i = which[c];
+      int plate, side, lid;
+      candidate(i, plate, side, lid);
+      on_plate[plate_count] = i;
+      plate_count += plate;
+      on_side[side_count] = i;
+      side_count += side;
+      on_lid[lid_count] = i;
+      lid_count += lid;
+    }
   }
   if (plate_count + side_count + lid_count == 0) return;  // (most steps of a block stepper's few active beads)
 

@@ -237,6 +237,7 @@ class DemSystem {
   ContactBatch wall_batch_;
   std::vector<int> wall_candidates_, wall_batch_beads_;
   std::vector<double> wall_area_growth_;
+  std::vector<int> wall_flags_;  // per wall and bead: a candidate of wall_contacts' pass 1 (0 or 1)
   bool charging_ = false;
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters
