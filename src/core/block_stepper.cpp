@@ -36,7 +36,6 @@ constexpr double kStepSlack = 1e-6;     // m, a step's worth of motion below the
 
 double norm(double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); }
 
-
 // The plate's motion over the drive in force at `now`, from its state `p`: the larger of the present and
 // the target amplitude and frequency, and the ramp's rate of amplitude change.
 struct PlateBounds {
@@ -404,7 +403,8 @@ void DemSystem::begin_flights() {
   int active_count = 0;
   for (int i = 0; i < n; ++i) active_count += active[i];
   p.dense = block_dense_share_ > 0 && n > 0 && double(active_count) >= block_dense_share_ * double(n);
-  p.masked = !p.dense && block_masked_share_ > 0 && n > 0 && double(active_count) >= block_masked_share_ * double(n);
+  p.masked =
+      !p.dense && block_masked_share_ > 0 && n > 0 && double(active_count) >= block_masked_share_ * double(n);
   p.active_beads.clear();
   p.active_beads.reserve(n);  // (once: the most active plan may come late in a run)
   p.valid = true;

@@ -80,8 +80,9 @@ struct RigConfig {
   // a plan with at least this share of the beads active steps every bead on the fixed path's whole-bed
   // loops until its end (a charged bed pressed on the side wall: the active list costs more); 0: never
   double block_dense_share = 0.7;
-  // a plan below block_dense_share with at least this share of the beads active runs its steps' kicks and
-  // drifts over every bead, the flying ones masked (whole arrays vectorise; the active list gathers); 0: never
+  // a plan below block_dense_share with at least this share of the beads active runs its steps' loops (kicks,
+  // drifts, gravity, q E) over every bead, the flying ones masked (whole arrays vectorise; the active list
+  // gathers); 0: never
   double block_masked_share = 0.35;
 
   // docs/model.md §8

@@ -235,8 +235,8 @@ void rig_keys(SchemaBuilder& k) {
          TRIBO_AT(block_dense_share));
   k.real("integration.block_masked_share", "0.35", within(0, 1), "",
          "a block plan below block_dense_share with at least this share of the beads active runs its steps' "
-         "kicks and drifts over every bead, the flying ones masked: the same run, cheaper once many beads are "
-         "active (0: never)",
+         "loops (kicks, drifts, gravity, q E) over every bead, the flying ones masked: the same run, cheaper once "
+         "many beads are active (0: never)",
          TRIBO_AT(block_masked_share));
   k.real("bed.mass", "1.0e-3", over(0, 1), "kg",
          "bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit",

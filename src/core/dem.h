@@ -59,7 +59,8 @@ struct FlightPlan {
   // every bead active (the plan's share of active beads reached block_dense_share): until `end` the whole
   // bed steps as on the fixed path, no flights
   bool dense = false;
-  // the steps' kicks and drifts run over every bead, the flying ones masked, not over the active list
+  // the steps' kicks, drifts, gravity and q E run over every bead, the flying ones masked, not over the
+  // active list (the plan's share of active beads reached block_masked_share)
   bool masked = false;
   std::uint64_t start = 0, end = 0;      // steps
   // the flying beads' closed forms run from `flights_start`: the interval's start, or the last step at
@@ -88,7 +89,7 @@ struct FlightPlan {
   // the part of active_bead_steps that a contact keeps on the 1 µs level whatever the plan)
   std::uint64_t touching_bead_steps = 0;
   std::uint64_t dense_plans = 0;  // the plans that stepped the whole bed
-  std::uint64_t masked_plans = 0;  // the plans whose kicks and drifts ran masked
+  std::uint64_t masked_plans = 0;  // the plans whose loops ran masked
   int touching_count = 0;  // beads in a contact at `start`
   std::uint64_t field_ends = 0;  // the early ends because active beads left the field's extrapolation
   std::uint64_t field_rebases = 0;  // the times a few active beads were re-based in the field instead
@@ -250,7 +251,7 @@ class DemSystem {
   bool forces_current_ = false;
   int block_steps_ = 0;  // the block stepper's longest flight, steps; 0: the fixed stepper
   double block_dense_share_ = 0;  // a plan with this share of active beads steps them all (0: never)
-  double block_masked_share_ = 0;  // a plan with this share runs its kicks and drifts masked (0: never)
+  double block_masked_share_ = 0;  // a plan with this share runs its loops masked (0: never)
   mutable FlightPlan plan_;
 };
 
