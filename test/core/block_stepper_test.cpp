@@ -304,11 +304,14 @@ TEST(BlockStepperTest, OneFieldThreadAndTwoGiveTheSameRun) {
 TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
   // integration.block_masked_share: a plan's kicks, drifts and forces over every bead with the flying ones
   // masked give the run of the active list's loops, bit for bit, flying beads' held forces included (the
-  // charged 1 g bed shaken from settled; a share of 1e-9 masks every plan with flights and an active
-  // bead, 0 none), looked at every 151 steps, often within a masked plan
+  // charged 1 g bed shaken from settled, every other bead lifted by 1 mm so that the field has a vertical
+  // part at the beads (in one layer it has none); a share of 1e-9 masks every plan with flights and an
+  // active bead, 0 none), looked at every 151 steps, often within a masked plan
   RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.3, true), RigConfig::Stepper::block);
   DemSystem settled(c);
   build_settled_bed(settled, c);
+  Beads& lifted = settled.beads();
+  for (std::size_t i = 1; i < lifted.size(); i += 2) lifted.z[i] += 1e-3;
   c.block_masked_share = 0;
   DemSystem listed_loops(c);
   c.block_masked_share = 1e-9;
