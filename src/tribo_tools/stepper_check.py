@@ -2,10 +2,10 @@
 time steps"), or, with --against KEY=VALUE, the fixed path against itself with those settings (does a
 setting change the bed beyond the spread between seeds?). For each bed, independent seeds are run on both
 paths with tribo_run, full physics, and the tools' own analysis reads each bag: the time-averaged mean and
-95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate, K_pw = N_pw/(N_pp + N_pw)
-and the specific charge Q(t) at 2, 5 and 10 s. Each figure's two means must agree within 2σ of their
-difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON file; exit 1
-if a figure disagrees.
+95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate,
+K_pw = N_pw/(N_pp + N_pw) and the specific charge Q(t) at 2, 5 and 10 s. Each figure's two means must agree
+within 2σ of their difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON
+file; exit 1 if a figure disagrees.
 """
 import argparse
 import json
@@ -101,13 +101,15 @@ def main(argv=None):
         return 1
     rig = RigValues()
     report, failed = [], 0
-    (first, first_sets), (second, second_sets) = paths(args.against)
-    lines = [f"| bed | figure | {first} | {second} | second − first | σ | within 2σ |", "|---|---|---|---|---|---|---|"]
+    two_paths = paths(args.against)
+    (first, _), (second, _) = two_paths
+    lines = [f"| bed | figure | {first} | {second} | second − first | σ | within 2σ |",
+             "|---|---|---|---|---|---|---|"]
     try:
         with tempfile.TemporaryDirectory(prefix="tribo_stepper_check_") as work:
             for bed in (float(b) for b in args.beds.split(",")):
                 per_path = []
-                for number, (label, path_sets) in enumerate(paths(args.against)):
+                for number, (label, path_sets) in enumerate(two_paths):
                     per_path.append([])
                     for seed in range(1, args.seeds + 1):
                         print(f"[stepper_check] {1e3 * bed:g} g bed, seed {seed}, {label}, "
