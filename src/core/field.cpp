@@ -445,23 +445,73 @@ void add_point_charge_split(const double* __restrict x, const double* __restrict
 
 void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far, double dq_near, std::uint64_t step) {
   // the field of the charge moved on bead j since the refreshes, at today's positions, into the levels'
-  // bases and into their sum
-  const std::size_t n = b.size();
-  const double* x = b.x.data();
-  const double* y = b.y.data();
-  const double* z = b.z.data();
-  if (!split_) {
-    add_point_charge(x, y, z, n, x[j], y[j], z[j], kCoulombConstant * dq_far, far_.base_x.data(),
-                     far_.base_y.data(), far_.base_z.data(), total_base_x_.data(), total_base_y_.data(),
-                     total_base_z_.data());
-    if (rebasing()) add_riding_rate(b, j, kCoulombConstant * dq_far, step);
-  } else {  // each part gets its share of the pair, and the charge moved since its own refresh
-    add_point_charge_split(x, y, z, n, x[j], y[j], z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near,
-                           near_inner_, 1.0 / (near_outer_ - near_inner_), far_.base_x.data(), far_.base_y.data(),
-                           far_.base_z.data(), near_.base_x.data(), near_.base_y.data(), near_.base_z.data(),
-                           total_base_x_.data(), total_base_y_.data(), total_base_z_.data());
+  // bases and into their sum. Without re-basing, queued and added with the others moved at this step
+  // (add_queued_charges); with it, at once, because its riding rate also moves the sum's base.
+  if (!rebasing()) {
+    queued_.push_back({b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near});
+    return;
   }
+  add_point_charge(b.x.data(), b.y.data(), b.z.data(), b.size(), b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far,
+                   far_.base_x.data(), far_.base_y.data(), far_.base_z.data(), total_base_x_.data(),
+                   total_base_y_.data(), total_base_z_.data());
+  add_riding_rate(b, j, kCoulombConstant * dq_far, step);
   ++moved_sources_;
+}
+
+namespace {
+
+// The queued moved charges added to the beads [first, last): tile by tile, every source over one tile
+// while it is in cache (a source over all 10^4 beads streams 12 arrays through it). Each bead still takes
+// the sources one after the other in the order they were queued, as bead by bead before: the same sums.
+struct QueuedJob {
+  const double *x, *y, *z;
+  const FieldSolver::QueuedCharge* sources;
+  std::size_t count, first, last;
+  bool split;
+  double inner, inv_width;
+  double *fx, *fy, *fz, *nx, *ny, *nz, *tx, *ty, *tz;
+};
+
+constexpr std::size_t kQueuedTile = 256;  // beads: 12 arrays of 256 doubles, 24 kB, fit L1
+
+void run_queued(void* context) {
+  const QueuedJob* j = static_cast<const QueuedJob*>(context);
+  for (std::size_t t0 = j->first; t0 < j->last; t0 += kQueuedTile) {
+    const std::size_t len = std::min(kQueuedTile, j->last - t0);
+    for (std::size_t s = 0; s < j->count; ++s) {
+      const FieldSolver::QueuedCharge& c = j->sources[s];
+      if (j->split)
+        add_point_charge_split(j->x + t0, j->y + t0, j->z + t0, len, c.x, c.y, c.z, c.kq_far, c.kq_near, j->inner,
+                               j->inv_width, j->fx + t0, j->fy + t0, j->fz + t0, j->nx + t0, j->ny + t0, j->nz + t0,
+                               j->tx + t0, j->ty + t0, j->tz + t0);
+      else
+        add_point_charge(j->x + t0, j->y + t0, j->z + t0, len, c.x, c.y, c.z, c.kq_far, j->fx + t0, j->fy + t0,
+                         j->fz + t0, j->tx + t0, j->ty + t0, j->tz + t0);
+    }
+  }
+}
+
+}  // namespace
+
+void FieldSolver::add_queued_charges(const Beads& b) {
+  if (queued_.empty()) return;
+  const std::size_t n = b.size();
+  QueuedJob first{b.x.data(), b.y.data(), b.z.data(), queued_.data(), queued_.size(), 0, n, split_,
+                  near_inner_, split_ ? 1.0 / (near_outer_ - near_inner_) : 0.0,
+                  far_.base_x.data(), far_.base_y.data(), far_.base_z.data(),
+                  split_ ? near_.base_x.data() : nullptr, split_ ? near_.base_y.data() : nullptr,
+                  split_ ? near_.base_z.data() : nullptr,
+                  total_base_x_.data(), total_base_y_.data(), total_base_z_.data()};
+  HelperThread* two = helper(n);
+  if (two) {  // the beads in two halves, a tile boundary between them (each bead's sums are its own)
+    QueuedJob second = first;
+    first.last = second.first = std::min(n, (n / 2 + kQueuedTile - 1) / kQueuedTile * kQueuedTile);
+    run_in_two(two, run_queued, &first, &second);
+  } else {
+    run_queued(&first);
+  }
+  moved_sources_ += queued_.size();
+  queued_.clear();
 }
 
 namespace {
@@ -511,6 +561,7 @@ void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
     if (end - j0 < kMovedBlock || moved_in_block(q + j0, held_far + j0, held_near + j0, threshold))
       for (std::size_t j = j0; j < end; ++j) add_if_moved(b, j, threshold, step);
   }
+  add_queued_charges(b);
 }
 
 void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, std::uint64_t step) {
@@ -601,6 +652,7 @@ void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int cou
   if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
   for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_, step);
+  add_queued_charges(b);
 }
 
 void FieldSolver::extrapolate_all(std::uint64_t step) {

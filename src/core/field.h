@@ -118,6 +118,11 @@ class FieldSolver {
 
   std::vector<double> ex, ey, ez;  // V/m, at the bead centres, from the bead charges
 
+  // a moved charge waiting to be added: where it sits (m) and k dq for each level (V m)
+  struct QueuedCharge {
+    double x, y, z, kq_far, kq_near;
+  };
+
   // E_c · n̂, V/m: the field along n̂ at the contact point c = x_i + (R_i − δ/2) n̂ of bead i with bead j
   // (j < 0: a wall), from every charge (i and j included) and the applied fields: what drives the transfer
   // (docs/model.md §5). Reference: the direct sum at c. Production: the others' field at x_i, from the
@@ -172,6 +177,7 @@ class FieldSolver {
   void add_riding_rate(const Beads& beads, std::size_t j, double kq, std::uint64_t step);
   void add_moved_charges(const Beads& beads, std::uint64_t step);
   void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near, std::uint64_t step);
+  void add_queued_charges(const Beads& beads);  // the moved charges queued by add_moved_charge, at once
   // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
   void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step);
   void load_single(const Beads& beads);
@@ -194,6 +200,7 @@ class FieldSolver {
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
   double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
+  std::vector<QueuedCharge> queued_;  // (its capacity kept: at most one per bead)
   // the re-based beads' patch on the whole field since its last sum: E += patch + (step − patch_since) patch_slope
   std::vector<double> patch_x_, patch_y_, patch_z_;              // V/m
   std::vector<double> patch_slope_x_, patch_slope_y_, patch_slope_z_;  // V/m per step
