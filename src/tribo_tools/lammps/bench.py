@@ -5,7 +5,7 @@ per particle-step / LAMMPS's (mechanics only, one core), measured in the same ru
 mechanics_N: our mechanics alone, one thread. full_N: our full physics (charging, the production field on
 two threads, Coulomb forces), plus reference_ns_per_particle_step (the every-step direct sum, timed on a
 short stretch), field_rms_error (the worst of 20 instants against the direct sum, docs/model.md §4) and
-fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run, 0.02 s at 10000 beads).
+fresh_field_rms_error (the worst over the first 0.1 s of a fresh charging run).
 N = 95 and 764 are the 1 g and 8 g beds in the 50 mm cup; N = 10000 is a 105 g bed in a 180 mm cup.
 full_N_charged: the same bed charged near saturation, with K_r = 0 (60 s of shaking: where the charged beads
 press on the side wall and the step costs most), from a checkpoint that the bench makes once, in stages of
@@ -272,7 +272,10 @@ def bench(args):
             big = beads > WIDE_BEADS
             reps = 1 if (big and args.quick) else (3 if (args.quick or big) else 5)
             if big:
-                warm_steps, timed_steps = 20000, 10000
+                # 0.05 s (a period of the 20 Hz shaker) timed after 0.1 s: the bed lands on the plate in it,
+                # where its charge moves and its field is summed anew (timed 0.01 s after 0.02 s, the bed was
+                # still in its first flight and cost a quarter as much)
+                warm_steps, timed_steps = 100000, 50000
             else:
                 warm_steps, timed_steps = (200000, 100000) if args.quick else (500000, 200000)
             box = ["--set", f"box.inner_radius={box_radius(world, beads)}"]
@@ -352,8 +355,9 @@ def bench(args):
                 case["reference_ns_per_particle_step"] = round(ref["ns_per_particle_step"], 3)
                 case["field_rms_error"] = max(errors)
                 # and from t = 0 of a fresh charging run, through the first impacts (each adds a good part
-                # of the bed's charge): 1012 steps between instants
-                instants = 20 if big else 100
+                # of the bed's charge; at 10^4 beads the first landing comes after 0.05 s): 1012 steps between
+                # instants
+                instants = 100
                 log(f"{name}: field error over the first {instants * 1012 * dt:.2f} s of a fresh run")
                 fresh = run_ours(rig, beads, 0.0, dt, ours_args + ["--field-error", str(instants)])
                 case["fresh_field_rms_error"] = fresh["field_rms_error"]
