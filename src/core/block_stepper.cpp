@@ -248,6 +248,8 @@ void DemSystem::restart_flights() {
                p.field_slope_z.data());
   p.flights_start = steps_;
   p.field_version = field_.changes();
+  p.other_changes = field_.changes() - field_.moved_sources();
+  field_.clear_moved_charge();
   p.view_stale = false;  // (the restart brought every flight to now in the view)
   ++p.flight_restarts;
 }
@@ -357,6 +359,8 @@ void DemSystem::begin_flights() {
   while (length > 1 && bound(double(length) * dt_, v_max, a_max) > 0.25 * skin_) length /= 2;
   p.start = p.flights_start = steps_;
   p.field_version = field_.changes();
+  p.other_changes = field_.changes() - field_.moved_sources();
+  field_.clear_moved_charge();
   p.end = (steps_ / length + 1) * length;
   const double tau = double(p.end - p.start) * dt_;
   double reach_max = 0;
@@ -587,9 +591,15 @@ void DemSystem::step_block() {
     return;
   }
   active_forces();
-  // the field the flights follow changed (a charge moved at a contact, beads re-based): they restart
-  // under it, so that every bead steps with the field the fixed path would give it
-  if (charging_ && field_.changes() != plan_.field_version) restart_flights();
+  // the field the flights follow changed: re-based beads restart them under it at once; charges moved at
+  // the contacts once they add up to block_restart_charge of the bed's mean |q| since the flights started.
+  // Smaller ones the flights take at the plan's end, their next sync (a contact moves charge at each of
+  // its steps; restarting every flight at each was most of what the moved charges cost, a quarter of the
+  // 8 g bed's time)
+  if (charging_ && field_.changes() != plan_.field_version &&
+      (field_.changes() - field_.moved_sources() != plan_.other_changes ||
+       field_.moved_charge() >= block_restart_charge_ * field_.mean_abs_charge()))
+    restart_flights();
   kick();
 }
 

@@ -84,6 +84,10 @@ struct RigConfig {
   // drifts, gravity, q E) over every bead, the flying ones masked (whole arrays vectorise; the active list
   // gathers); 0: never
   double block_masked_share = 0.35;
+  // within a plan, the flying beads restart under the field once the charge moved at the contacts since
+  // they started reaches this × the bed's mean |q|; a smaller one they take at the plan's end, their next
+  // sync (the field at them stays within docs/model.md's bound; docs/physics.md). 0: at every moved charge
+  double block_restart_charge = 0.01;
 
   // docs/model.md §8
   double bed_mass = 1e-3;             // kg

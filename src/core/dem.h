@@ -64,10 +64,11 @@ struct FlightPlan {
   bool masked = false;
   std::uint64_t start = 0, end = 0;      // steps
   // the flying beads' closed forms run from `flights_start`: the interval's start, or the last step at
-  // which the field they follow changed (a charge moved at a contact, beads re-based), where every flight
-  // restarts from its state then under the new field
+  // which they restarted under a changed field (beads re-based, or the charge moved at the contacts
+  // reaching block_restart_charge), every flight from its state then
   std::uint64_t flights_start = 0;  // steps
   std::uint64_t field_version = 0;  // the field solver's changes() the flights follow
+  std::uint64_t other_changes = 0;  // of them, those not moved charges (sums, re-basings)
   std::vector<unsigned char> active;     // per bead
   std::vector<int> active_beads;         // ascending
   std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
@@ -252,6 +253,8 @@ class DemSystem {
   int block_steps_ = 0;  // the block stepper's longest flight, steps; 0: the fixed stepper
   double block_dense_share_ = 0;  // a plan with this share of active beads steps them all (0: never)
   double block_masked_share_ = 0;  // a plan with this share runs its loops masked (0: never)
+  // within a plan, the flights restart on moved charges once they reach this × the bed's mean |q| (0: at each)
+  double block_restart_charge_ = 0;
   mutable FlightPlan plan_;
 };
 

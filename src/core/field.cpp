@@ -447,6 +447,7 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
   // the field of the charge moved on bead j since the refreshes, at today's positions, into the levels'
   // bases and into their sum. Without re-basing, queued and added with the others moved at this step
   // (add_queued_charges); with it, at once, because its riding rate also moves the sum's base.
+  moved_charge_ += std::max(std::fabs(dq_far), std::fabs(dq_near));
   if (!rebasing()) {
     queued_.push_back({b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near});
     return;
@@ -552,6 +553,7 @@ void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   for (double t : lane) total += t;
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
   moved_threshold_ = threshold;
+  mean_abs_charge_ = n ? total / double(n) : 0.0;
   // the beads whose charge moved by the threshold: a block of beads looked at as one (most steps, none
   // moved), each bead of a block that has one
   const double* held_far = far_.held_q.data();  // (add_if_moved writes them: no __restrict here)

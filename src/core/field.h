@@ -143,6 +143,11 @@ class FieldSolver {
   std::uint64_t refreshes() const { return refreshes_; }            // all-pairs sums
   std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
   std::uint64_t moved_sources() const { return moved_sources_; }    // beads whose moved charge was added
+  // C: the charge moved on the beads and added to the field since clear_moved_charge(), each bead's the
+  // larger of its changes since its two levels held it (the block stepper's flights restart on it)
+  double moved_charge() const { return moved_charge_; }
+  void clear_moved_charge() { moved_charge_ = 0; }
+  double mean_abs_charge() const { return mean_abs_charge_; }  // C, the bed's mean |q| at the last update
   std::uint64_t rebases() const { return rebases_; }                // early refreshes by re-basing beads
   std::uint64_t rebased_beads() const { return rebased_beads_; }    // the beads they re-based
   bool split() const { return split_; }
@@ -200,6 +205,8 @@ class FieldSolver {
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
   double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
+  double mean_abs_charge_ = 0;  // C, the last add_moved_charges' mean |q|
+  double moved_charge_ = 0;     // C, since clear_moved_charge()
   std::vector<QueuedCharge> queued_;  // (its capacity kept: at most one per bead)
   // the re-based beads' patch on the whole field since its last sum: E += patch + (step − patch_since) patch_slope
   std::vector<double> patch_x_, patch_y_, patch_z_;              // V/m

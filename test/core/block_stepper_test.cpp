@@ -337,6 +337,31 @@ TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
   EXPECT_NE(static_cast<const DemSystem&>(masked_loops).beads().z, static_cast<const DemSystem&>(settled).beads().z);
 }
 
+TEST(BlockStepperTest, SmallMovedChargesWaitForThePlansEnd) {
+  // integration.block_restart_charge: within a plan the flights restart under the field once the charge
+  // moved at the contacts since they started reaches that share of the bed's mean |q|; smaller moves they
+  // take at the plan's end. The 8 g bed shaken from settled, charging, 0.1 s: at 0 every moved charge
+  // restarts them; at the default the first impacts (each a good part of the bed's charge) still do, and
+  // the small moves of a contact's later steps wait. (That the field the flights follow stays within
+  // docs/model.md's bound at the default: FieldTest.TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBed…)
+  RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  DemSystem settled(c);
+  build_settled_bed(settled, c);
+  ASSERT_GT(c.block_restart_charge, 0.0);
+  c.block_restart_charge = 0;
+  DemSystem every_charge(c);
+  DemSystem by_share(with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block));
+  testing::restore_each(settled, {&every_charge, &by_share});
+  every_charge.run(100000);
+  by_share.run(100000);
+  const std::uint64_t every = every_charge.flight_plan().flight_restarts, shared = by_share.flight_plan().flight_restarts;
+  EXPECT_GT(shared, 0u) << "a moved charge of the share restarts the flights at once";
+  // (about two thirds of them here, where the first impacts move much of the bed's charge)
+  EXPECT_LT(4 * shared, 3 * every) << "the smaller ones wait for the plan's end";
+  EXPECT_GT(std::fabs(by_share.bead_charge()), 0.0);
+  RecordProperty("flight_restarts", std::to_string(shared) + " of " + std::to_string(every));
+}
+
 TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {
   const RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.2, true), RigConfig::Stepper::block);
   DemSystem s(c);
