@@ -86,8 +86,9 @@ struct RigConfig {
   double block_masked_share = 0.35;
   // within a plan, the flying beads restart under the field once the charge moved at the contacts since
   // they started reaches this × the bed's mean |q|; a smaller one they take at the plan's end, their next
-  // sync (the field at them stays within docs/model.md's bound; docs/physics.md). 0: at every moved charge
-  double block_restart_charge = 0.01;
+  // sync. 0 (the default): at every moved charge. 0.01 keeps the field in docs/model.md's bound and saves
+  // 9% on the 8 g bed, but moves the 1 g bed's plate collision rate by 0.7% (docs/physics.md)
+  double block_restart_charge = 0;
 
   // docs/model.md §8
   double bed_mass = 1e-3;             // kg

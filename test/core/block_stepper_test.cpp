@@ -340,17 +340,17 @@ TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
 TEST(BlockStepperTest, SmallMovedChargesWaitForThePlansEnd) {
   // integration.block_restart_charge: within a plan the flights restart under the field once the charge
   // moved at the contacts since they started reaches that share of the bed's mean |q|; smaller moves they
-  // take at the plan's end. The 8 g bed shaken from settled, charging, 0.1 s: at 0 every moved charge
-  // restarts them; at the default the first impacts (each a good part of the bed's charge) still do, and
-  // the small moves of a contact's later steps wait. (That the field the flights follow stays within
-  // docs/model.md's bound at the default: FieldTest.TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBed…)
+  // take at the plan's end. The 8 g bed shaken from settled, charging, 0.1 s: at 0 (the default) every
+  // moved charge restarts them; at 0.01 the first impacts (each a good part of the bed's charge) still do,
+  // and the small moves of a contact's later steps wait. (That the field the flights follow stays within
+  // docs/model.md's bound at both: FieldTest.TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBed…)
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
   DemSystem settled(c);
   build_settled_bed(settled, c);
-  ASSERT_GT(c.block_restart_charge, 0.0);
   c.block_restart_charge = 0;
   DemSystem every_charge(c);
-  DemSystem by_share(with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block));
+  c.block_restart_charge = 0.01;
+  DemSystem by_share(c);
   testing::restore_each(settled, {&every_charge, &by_share});
   every_charge.run(100000);
   by_share.run(100000);
