@@ -87,7 +87,8 @@ struct RigConfig {
   // within a plan, the flying beads restart under the field once the charge moved at the contacts since
   // they started reaches this × the bed's mean |q|; a smaller one they take at the plan's end, their next
   // sync. 0 (the default): at every moved charge. 0.01 keeps the field in docs/model.md's bound and saves
-  // 9% on the 8 g bed, but moves the 1 g bed's plate collision rate by 0.7% (docs/physics.md)
+  // 9% on the 8 g bed; off until the block stepper's 1 g plate rate against the fixed path's is settled
+  // (docs/physics.md)
   double block_restart_charge = 0;
 
   // docs/model.md §8
