@@ -229,6 +229,12 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
 
 }  // namespace
 
+void DemSystem::follow_field() {
+  plan_.field_version = field_.changes();
+  plan_.other_changes = field_.changes() - field_.moved_sources();
+  field_.clear_moved_charge();
+}
+
 void DemSystem::restart_flights() {
   const FieldSolver::Linear field = field_.linear(steps_);
   if (!field.base_x) return;
@@ -247,9 +253,7 @@ void DemSystem::restart_flights() {
                tau, b.z.data(), b.vz.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
                p.field_slope_z.data());
   p.flights_start = steps_;
-  p.field_version = field_.changes();
-  p.other_changes = field_.changes() - field_.moved_sources();
-  field_.clear_moved_charge();
+  follow_field();
   p.view_stale = false;  // (the restart brought every flight to now in the view)
   ++p.flight_restarts;
 }
@@ -358,9 +362,7 @@ void DemSystem::begin_flights() {
   auto bound = [&](double tau, double v, double a) { return kReachFactor * (v * tau + 0.5 * a * tau * tau) + kReachSlack; };
   while (length > 1 && bound(double(length) * dt_, v_max, a_max) > 0.25 * skin_) length /= 2;
   p.start = p.flights_start = steps_;
-  p.field_version = field_.changes();
-  p.other_changes = field_.changes() - field_.moved_sources();
-  field_.clear_moved_charge();
+  follow_field();
   p.end = (steps_ / length + 1) * length;
   const double tau = double(p.end - p.start) * dt_;
   double reach_max = 0;

@@ -279,30 +279,25 @@ void DemSystem::wall_contacts(const int* which, int count) {
     side = (x[i] * x[i] + y[i] * y[i] > reach * reach) | (side_area[i] != 0);
     lid = (lid_enabled & (z[i] + ri - lid_z > 0)) | (lid_area[i] != 0);
   };
+  const auto list = [&](int i, int plate, int side, int lid) {  // i onto each wall's list it is a candidate of
+    on_plate[plate_count] = i;
+    plate_count += plate;
+    on_side[side_count] = i;
+    side_count += side;
+    on_lid[lid_count] = i;
+    lid_count += lid;
+  };
   if (!which) {  // the whole bed (the fixed path, a dense plan): the tests over whole arrays first, in lanes
     int* __restrict plate_flag = wall_flags_.data();
     int* __restrict side_flag = plate_flag + n;
     int* __restrict lid_flag = side_flag + n;
     for (int i = 0; i < n; ++i) candidate(i, plate_flag[i], side_flag[i], lid_flag[i]);
-    for (int i = 0; i < n; ++i) {
-      on_plate[plate_count] = i;
-      plate_count += plate_flag[i];
-      on_side[side_count] = i;
-      side_count += side_flag[i];
-      on_lid[lid_count] = i;
-      lid_count += lid_flag[i];
-    }
+    for (int i = 0; i < n; ++i) list(i, plate_flag[i], side_flag[i], lid_flag[i]);
   } else {
     for (int c = 0; c < n; ++c) {
-      const int i = which[c];
       int plate, side, lid;
-      candidate(i, plate, side, lid);
-      on_plate[plate_count] = i;
-      plate_count += plate;
-      on_side[side_count] = i;
-      side_count += side;
-      on_lid[lid_count] = i;
-      lid_count += lid;
+      candidate(which[c], plate, side, lid);
+      list(which[c], plate, side, lid);
     }
   }
   if (plate_count + side_count + lid_count == 0) return;  // (most steps of a block stepper's few active beads)

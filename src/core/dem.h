@@ -212,6 +212,8 @@ class DemSystem {
   void end_flights();      // every bead to the current step, the plan ended
   void sync_view() const;  // the flying beads' entries in Beads to the current step
   void restart_flights();  // every flight from its state now, under the field solver's field now
+  // the flights from now follow the field as it is: its change count, and the charge moved since, from here
+  void follow_field();
   void active_forces();    // the forces on the active beads, at a step inside a plan
   void compute_forces();
   void gravity_forces();  // §1: F = m g, torques zero
