@@ -197,7 +197,7 @@ if(TRIBO_TESTS)
       sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest
       standalone_test.StandaloneTest
       lammps_test.LammpsFilesTest lammps_test.RigValuesTest lammps_test.PeerInputTest lammps_test.HeldBedTest
-      lammps_test.ChargedBedTest stepper_check_test.AgainstTest)
+      lammps_test.ChargedBedTest stepper_check_test.AgainstTest stepper_check_test.PartsTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tools)

@@ -5,7 +5,8 @@ paths with tribo_run, full physics, and the tools' own analysis reads each bag: 
 95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate,
 K_pw = N_pw/(N_pp + N_pw) and the specific charge Q(t) at 2, 5 and 10 s. Each figure's two means must agree
 within 2σ of their difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON
-file; exit 1 if a figure disagrees.
+file; exit 1 if a figure disagrees. --first-seed and --combine run a long check in parts (on one machine
+or several) and compare the parts' runs as one.
 """
 import argparse
 import json
@@ -83,10 +84,85 @@ def paths(against):
             ("fixed, " + " ".join(against), ["integration.stepper=fixed"] + list(against))]
 
 
+def report_lines(first, second, per_bed):
+    """The comparison of each bed's figures: (report entries, table lines, how many disagree). per_bed:
+    [(bed kg, [first path's figures per seed], [second path's …])]."""
+    report, failed = [], 0
+    lines = [f"| bed | figure | {first} | {second} | second − first | σ | within 2σ |",
+             "|---|---|---|---|---|---|---|"]
+    for bed, runs_a, runs_b in per_bed:
+        for key in runs_a[0]:
+            if any(key not in f for f in runs_a + runs_b):  # Q(t) of a run without charge
+                print(f"[stepper_check] {key}: not in every run of both paths, left out", file=sys.stderr)
+                continue
+            a = [f[key] for f in runs_a]
+            b = [f[key] for f in runs_b]
+            ma, mb, diff, sigma, ok = compare(a, b)
+            failed += not ok
+            report.append({"bed_kg": bed, "figure": key, "first": first, "second": second, "first_values": a,
+                           "second_values": b, "first_mean": ma, "second_mean": mb, "sigma": sigma,
+                           "within_2_sigma": ok})
+            lines.append(f"| {1e3 * bed:g} g | {key} | {ma:.4g} | {mb:.4g} | {diff:+.3g} | {sigma:.3g} | "
+                         f"{'yes' if ok else 'NO'} |")
+    return report, lines, failed
+
+
+def combined(files):
+    """The runs of several reports of the same check (the same beds, paths and duration, distinct seeds), as
+    (first, second, per_bed, seeds, duration): a long check run in parts, on one machine or on several."""
+    parts = []
+    for name in files:
+        try:
+            with open(name) as f:
+                parts.append((name, json.load(f)))
+        except (OSError, ValueError) as error:
+            raise UserError(f"--combine: cannot read {name} as a stepper_check report ({error})")
+    name0, r0 = parts[0]
+    seen = {}
+    for name, r in parts:
+        if not isinstance(r, dict) or "seed_list" not in r or not r.get("figures"):
+            raise UserError(f"--combine: {name} does not name its seeds and figures (a report written before "
+                            "--first-seed, or not a stepper_check report)")
+        if r["duration_s"] != r0["duration_s"]:
+            raise UserError(f"--combine: {name} ran {r['duration_s']:g} s, {name0} {r0['duration_s']:g} s; "
+                            "only runs of one duration combine")
+        paths_of = {(e["first"], e["second"]) for e in r["figures"]}
+        if paths_of != {(e["first"], e["second"]) for e in r0["figures"]}:
+            raise UserError(f"--combine: {name} compares {sorted(paths_of)}, {name0} other paths")
+        seeds = set(r["seed_list"])
+        for other, other_seeds in seen.items():
+            if seeds & other_seeds:
+                raise UserError(f"--combine: {name} and {other} share seeds {sorted(seeds & other_seeds)[:5]}; "
+                                "each part must run its own (--first-seed)")
+        seen[name] = seeds
+    first, second = r0["figures"][0]["first"], r0["figures"][0]["second"]
+    beds = []
+    for e in r0["figures"]:
+        if e["bed_kg"] not in beds:
+            beds.append(e["bed_kg"])
+    per_bed = []
+    for bed in beds:
+        figures_of = [e["figure"] for e in r0["figures"] if e["bed_kg"] == bed]
+        runs = ([], [])
+        for name, r in parts:
+            entries = {e["figure"]: e for e in r["figures"] if e["bed_kg"] == bed}
+            if set(entries) != set(figures_of):
+                raise UserError(f"--combine: {name} has other figures or beds than {name0}")
+            for side, key in ((0, "first_values"), (1, "second_values")):
+                for k in range(len(entries[figures_of[0]][key])):
+                    runs[side].append({fig: entries[fig][key][k] for fig in figures_of})
+        per_bed.append((bed, runs[0], runs[1]))
+    seed_list = [seed for name, r in parts for seed in r["seed_list"]]
+    return first, second, per_bed, seed_list, r0["duration_s"]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--beds", default="0.001,0.008", help="bed masses, kg (default: the 1 g and 8 g beds)")
     ap.add_argument("--seeds", type=int, default=4, help="independent beds per path (default 4)")
+    ap.add_argument("--first-seed", type=int, default=1,
+                    help="the first seed (default 1): seeds first-seed … first-seed + seeds − 1, so that a long "
+                    "check can run in parts, to be put together with --combine")
     ap.add_argument("--duration", type=float, default=10.0, help="s of shaking per run (default 10)")
     ap.add_argument("--out", default="stepper_check.json")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -95,47 +171,49 @@ def main(argv=None):
     ap.add_argument("--against", action="append", default=[], metavar="KEY=VALUE", type=setting,
                     help="compare the fixed path with the fixed path under this override (repeatable), e.g. "
                     "integration.time_step=2e-6, instead of the fixed stepper with the block one")
+    ap.add_argument("--combine", nargs="+", metavar="REPORT",
+                    help="run nothing: put together the reports (--out files) of parts of one check, run with "
+                    "distinct seeds, and compare their runs as one")
     args = ap.parse_args(argv)
-    if args.seeds < 2:
-        print("stepper_check: --seeds must be at least 2 (the error is the spread between seeds)", file=sys.stderr)
-        return 1
-    rig = RigValues()
-    report, failed = [], 0
-    two_paths = paths(args.against)
-    (first, _), (second, _) = two_paths
-    lines = [f"| bed | figure | {first} | {second} | second − first | σ | within 2σ |",
-             "|---|---|---|---|---|---|---|"]
     try:
-        with tempfile.TemporaryDirectory(prefix="tribo_stepper_check_") as work:
-            for bed in (float(b) for b in args.beds.split(",")):
-                per_path = []
-                for number, (label, path_sets) in enumerate(two_paths):
-                    per_path.append([])
-                    for seed in range(1, args.seeds + 1):
-                        print(f"[stepper_check] {1e3 * bed:g} g bed, seed {seed}, {label}, "
-                              f"{args.duration:g} s", file=sys.stderr, flush=True)
-                        out = os.path.join(work, f"{bed}_{number}_{seed}")
-                        per_path[number].append(figures(run(bed, seed, args.duration, path_sets, out, args.set), rig,
-                                                        args.duration))
-                for key in per_path[0][0]:
-                    if any(key not in f for f in per_path[0] + per_path[1]):  # Q(t) of a run without charge
-                        print(f"[stepper_check] {key}: not in every run of both paths, left out", file=sys.stderr)
-                        continue
-                    a = [f[key] for f in per_path[0]]
-                    b = [f[key] for f in per_path[1]]
-                    ma, mb, diff, sigma, ok = compare(a, b)
-                    failed += not ok
-                    report.append({"bed_kg": bed, "figure": key, "first": first, "second": second, "first_values": a,
-                                   "second_values": b, "first_mean": ma, "second_mean": mb, "sigma": sigma,
-                                   "within_2_sigma": ok})
-                    lines.append(f"| {1e3 * bed:g} g | {key} | {ma:.4g} | {mb:.4g} | {diff:+.3g} | {sigma:.3g} | "
-                                 f"{'yes' if ok else 'NO'} |")
+        if args.combine:
+            first, second, per_bed, seed_list, duration = combined(args.combine)
+        else:
+            first, second, per_bed = run_check(args)
+            seed_list, duration = list(range(args.first_seed, args.first_seed + args.seeds)), args.duration
     except (UserError, subprocess.CalledProcessError) as error:
         print(f"stepper_check: {error}", file=sys.stderr)
         return 1
+    report, lines, failed = report_lines(first, second, per_bed)
     with open(args.out, "w") as f:
-        json.dump({"seeds": args.seeds, "duration_s": args.duration, "figures": report}, f, indent=2)
+        json.dump({"seeds": len(seed_list), "seed_list": seed_list, "duration_s": duration, "figures": report}, f,
+                  indent=2)
     print("\n".join(lines))
-    print(f"[stepper_check] {len(report) - failed} of {len(report)} figures agree within 2σ; written {args.out}",
-          file=sys.stderr)
+    print(f"[stepper_check] {len(report) - failed} of {len(report)} figures agree within 2σ ({len(seed_list)} seeds a "
+          f"path); written {args.out}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def run_check(args):
+    """Runs each bed's seeds on both paths: (first label, second label, per_bed as report_lines takes it)."""
+    if args.seeds < 2:
+        raise UserError("--seeds must be at least 2 (the error is the spread between seeds)")
+    if args.first_seed < 1:
+        raise UserError(f"--first-seed must be at least 1, not {args.first_seed}")
+    rig = RigValues()
+    two_paths = paths(args.against)
+    (first, _), (second, _) = two_paths
+    per_bed = []
+    with tempfile.TemporaryDirectory(prefix="tribo_stepper_check_") as work:
+        for bed in (float(b) for b in args.beds.split(",")):
+            per_path = []
+            for number, (label, path_sets) in enumerate(two_paths):
+                per_path.append([])
+                for seed in range(args.first_seed, args.first_seed + args.seeds):
+                    print(f"[stepper_check] {1e3 * bed:g} g bed, seed {seed}, {label}, "
+                          f"{args.duration:g} s", file=sys.stderr, flush=True)
+                    out = os.path.join(work, f"{bed}_{number}_{seed}")
+                    per_path[number].append(figures(run(bed, seed, args.duration, path_sets, out, args.set), rig,
+                                                    args.duration))
+            per_bed.append((bed, per_path[0], per_path[1]))
+    return first, second, per_bed

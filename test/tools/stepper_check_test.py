@@ -1,6 +1,7 @@
 """scripts/stepper_check --against: the fixed path against itself under a setting. The same settings on both
 paths give the same figures and agree; a setting that changes the bed (three times the drive's amplitude)
-is found, on the second path alone; a malformed setting is refused with its form named."""
+is found, on the second path alone; a malformed setting is refused with its form named. A check run in parts
+(--first-seed) runs the seeds it names and combines into one (--combine); parts that share a seed are refused."""
 import contextlib
 import io
 import json
@@ -50,6 +51,58 @@ class AgainstTest(WorkDirTest):
         self.assertEqual(stop.exception.code, 2)
         self.assertIn("'integration.time_step' is not KEY=VALUE", err.getvalue())
         self.assertFalse(os.path.exists(self.out))
+
+
+class PartsTest(WorkDirTest):
+    prefix = "stepper_check_parts_test_"
+
+    def part(self, name, first_seed):
+        out = os.path.join(self.dir, name)
+        args = ["--beds", "0.0003", "--seeds", "2", "--first-seed", str(first_seed), "--duration", "1", "--out", out,
+                "--against", "integration.time_step=1e-6"]
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            self.assertEqual(stepper_check.main(args), 0)
+        with open(out) as f:
+            return out, json.load(f)
+
+    def combine(self, *files):
+        out = os.path.join(self.dir, "combined.json")
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            status = stepper_check.main(["--combine", *files, "--out", out])
+        return status, err.getvalue(), out
+
+    def test_parts_run_their_own_seeds_and_combine_into_one_check(self):
+        file_a, a = self.part("a.json", 1)
+        file_b, b = self.part("b.json", 3)
+        self.assertEqual((a["seed_list"], b["seed_list"]), ([1, 2], [3, 4]))
+        # the second part's first run is seed 3's, as tribo_run gives it on its own
+        alone = stepper_check.figures(
+            stepper_check.run(0.0003, 3, 1.0, ["integration.stepper=fixed"], os.path.join(self.dir, "seed3")),
+            stepper_check.RigValues(), 1.0)
+        heights = {r["figure"]: r for r in b["figures"]}["height_mean_mm"]
+        self.assertEqual(heights["first_values"][0], alone["height_mean_mm"])
+        self.assertNotIn(alone["height_mean_mm"], {r["figure"]: r for r in a["figures"]}["height_mean_mm"]["first_values"])
+        status, _, out = self.combine(file_a, file_b)
+        self.assertEqual(status, 0)
+        with open(out) as f:
+            both = json.load(f)
+        self.assertEqual(both["seed_list"], [1, 2, 3, 4])
+        for entry in both["figures"]:
+            parts = [{r["figure"]: r for r in p["figures"]}[entry["figure"]] for p in (a, b)]
+            self.assertEqual(entry["first_values"], parts[0]["first_values"] + parts[1]["first_values"])
+            self.assertEqual(entry["second_values"], parts[0]["second_values"] + parts[1]["second_values"])
+
+    def test_parts_that_share_a_seed_are_refused(self):
+        file_a, a = self.part("a.json", 1)
+        a["seed_list"] = [2, 3]  # the same runs, said to be seeds 2 and 3: seed 2 twice
+        file_b = os.path.join(self.dir, "b.json")
+        with open(file_b, "w") as f:
+            json.dump(a, f)
+        status, err, out = self.combine(file_a, file_b)
+        self.assertEqual(status, 1)
+        self.assertIn("share seeds [2]", err)
+        self.assertFalse(os.path.exists(out))
 
 
 if __name__ == "__main__":
