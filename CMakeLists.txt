@@ -195,7 +195,7 @@ if(TRIBO_TESTS)
       analysis_test.FitTest analysis_test.PourProtocolTest analysis_test.SimulatedBagTest analysis_test.JoinAndFailureTest
       analysis_test.BadInputTest
       sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest
-      standalone_test.StandaloneTest
+      standalone_test.StandaloneTest build_lock_test.BuildLockTest
       lammps_test.LammpsFilesTest lammps_test.RigValuesTest lammps_test.PeerInputTest lammps_test.HeldBedTest
       lammps_test.ChargedBedTest stepper_check_test.AgainstTest stepper_check_test.PartsTest)
   foreach(t ${TRIBO_STUDY_TESTS})

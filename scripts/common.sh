@@ -37,6 +37,16 @@ tribo_install() {
 }
 
 tribo_build() {
+  # one build of a tree at a time: two scripts started together (a test run beside a bench) would otherwise
+  # run cmake and make over each other in build/ and fail ("cmake failed"); the second waits for the first,
+  # then finds its work done. The lock is the open file descriptor, so a killed build leaves none behind.
+  mkdir -p "$TRIBO_ROOT/build"
+  local lock
+  exec {lock}>"$TRIBO_ROOT/build/.build.lock"
+  if ! flock -n "$lock"; then
+    echo "[tribo_rig] another build of $TRIBO_ROOT is running; waiting for it" >&2
+    flock "$lock"
+  fi
   echo "[tribo_rig] building in $TRIBO_ROOT/build" >&2
   cmake -S "$TRIBO_ROOT" -B "$TRIBO_ROOT/build" -DCMAKE_BUILD_TYPE=Release >"$TRIBO_ROOT/build.log" 2>&1 \
     || { tail -30 "$TRIBO_ROOT/build.log" >&2; echo "tribo_rig: cmake failed (full log: build.log)" >&2; exit 1; }
@@ -51,6 +61,7 @@ tribo_build() {
     }'
   [ "${PIPESTATUS[0]}" -eq 0 ] \
     || { grep -E "error|Error" "$TRIBO_ROOT/build.log" | head -30 >&2; echo "tribo_rig: build failed (full log: build.log)" >&2; exit 1; }
+  exec {lock}>&-  # (the build is done: another script may build now)
 }
 
 TRIBO_BIN="$TRIBO_ROOT/build/devel/lib/tribo_rig"
