@@ -38,7 +38,6 @@ integration:
   block_steps: 64                  # time steps, integer in [1, 4096]: the block stepper's longest flight between two syncs of a bead, a power of two
   block_dense_share: 0.7           # [0, 1]: a block plan with at least this share of the beads active (touching something or could) steps every bead as the fixed stepper does until the plan ends, cheaper when most beads are in contact (0: never)
   block_masked_share: 0.35         # [0, 1]: a block plan below block_dense_share with at least this share of the beads active runs its steps' loops (kicks, drifts, gravity, q E) over every bead, the flying ones masked: the same run, cheaper once many beads are active (0: never)
-  block_restart_charge: 0          # [0, 1]: within a block plan, the flying beads restart under the field once the charge moved since they started reaches this × the bed's mean |q|; a smaller one they take at the plan's end (0: at every moved charge; 0.01: 9% faster on the 8 g bed, off until the block stepper's 1 g plate rate is settled)
 bed:
   mass: 1.0e-3                     # kg, (0, 1]: bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit
   seed: 1                          # integer in [0, 4294967295]: seed of the random bed

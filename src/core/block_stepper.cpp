@@ -7,10 +7,12 @@
 // spring history, the charge exchange). Every other bead flies: its position and velocity are the
 // closed form from the interval's start, computed from the integer step count, never accumulated, under
 // gravity and the field at the interval's start moving on by the field's linear extrapolation in time
-// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. When that
-// field changes between updates (a charge moved at an active bead's contact), every flight restarts
-// there from its state then under the new field, so every bead steps with the field the fixed path would
-// give it. At the interval's end every bead is brought to that step and the forces of all of them are
+// (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. A charge
+// moved at an active bead's contact changes that field at step n_k by δ_k at each flying bead, which its
+// flight takes from then on: x gains (q/m) Σ δ_k (n − n_k)² dt²/2, kept as three moments per component that
+// the field solver adds to with the moved charge (no pass over the flights). A re-basing changes the
+// field's slope: then every flight restarts from its state under the new field. So every bead steps with
+// the field the fixed path would give it. At the interval's end every bead is brought to that step and the forces of all of them are
 // computed as the fixed path would. The interval also ends once the active beads have left the field's
 // extrapolation by its motion tolerance, where the fixed path would sum the field anew (docs/model.md
 // §4's bound), unless a few of them can be re-based in the field there (field_rebase_beads).
@@ -67,16 +69,42 @@ void merge(DriftSurvey& into, const DriftSurvey& s) {
   into.r2_max = std::max(into.r2_max, s.r2_max);
 }
 
-// One axis of sync_view: the flying beads' closed form at τ, branch-free over all beads (the active ones
-// keep theirs), so that it vectorises
+// One axis of sync_view: the flying beads' closed form at τ = `steps` × dt, branch-free over all beads (the
+// active ones keep theirs), so that it vectorises
 void flight_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict x0,
-                 const double* __restrict v0, const double* __restrict a0, const double* __restrict jerk, double tau,
-                 double* __restrict position, double* __restrict velocity) {
-  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+                 const double* __restrict v0, const double* __restrict a0, const double* __restrict jerk, double steps,
+                 double dt, double* __restrict position, double* __restrict velocity) {
+  const double tau = steps * dt, half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
   for (std::size_t i = 0; i < n; ++i) {
     const bool flying = flying_mask[i] != 0;
     const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3;
     const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2;
+    position[i] = flying ? x : position[i];
+    velocity[i] = flying ? v : velocity[i];
+  }
+}
+
+// The moved charges' field since the flights began (FlightPlan's moments): each δ_k, at step n_k,
+// accelerates the bead by k δ_k (k = q/m) from then on, so that at n steps x takes k Σ δ_k (n − n_k)² dt²/2
+// = k dt² (n² m0/2 − n m1 + m2/2) (half_n2 = n²/2, dt2 = dt²) and v k dt (n m0 − m1)
+inline double moved_position(double k, double m0, double m1, double m2, double n, double half_n2, double dt2) {
+  return k * dt2 * (half_n2 * m0 - n * m1 + 0.5 * m2);
+}
+inline double moved_velocity(double k, double m0, double m1, double n, double dt) { return k * dt * (n * m0 - m1); }
+
+// One axis of sync_view with the moved charges' moments (charging on)
+void flight_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict x0,
+                 const double* __restrict v0, const double* __restrict a0, const double* __restrict jerk,
+                 const double* __restrict q_over_m, const double* __restrict m0, const double* __restrict m1,
+                 const double* __restrict m2, double steps, double dt, double* __restrict position,
+                 double* __restrict velocity) {
+  const double tau = steps * dt, half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+  const double half_steps2 = 0.5 * steps * steps, dt2 = dt * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool flying = flying_mask[i] != 0;
+    const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3 +
+                     moved_position(q_over_m[i], m0[i], m1[i], m2[i], steps, half_steps2, dt2);
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(q_over_m[i], m0[i], m1[i], steps, dt);
     position[i] = flying ? x : position[i];
     velocity[i] = flying ? v : velocity[i];
   }
@@ -185,36 +213,51 @@ __attribute__((noinline)) DriftSurvey masked_drift(
 
 void DemSystem::sync_view() const {
   if (!plan_.valid || !plan_.view_stale) return;
-  const double tau = double(steps_ - plan_.flights_start) * dt_;
+  const double steps = double(steps_ - plan_.flights_start);
   Beads& b = beads_;
   const std::size_t n = b.size();
   const FlightPlan& p = plan_;
-  flight_axis(n, p.flying.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), tau, b.x.data(), b.vx.data());
-  flight_axis(n, p.flying.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), tau, b.y.data(), b.vy.data());
-  flight_axis(n, p.flying.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), tau, b.z.data(), b.vz.data());
+  const double* f = p.flying.data();
+  if (charging_) {
+    const double* k = p.q_over_m.data();
+    flight_axis(n, f, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), k, p.m0x.data(), p.m1x.data(),
+                p.m2x.data(), steps, dt_, b.x.data(), b.vx.data());
+    flight_axis(n, f, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), k, p.m0y.data(), p.m1y.data(),
+                p.m2y.data(), steps, dt_, b.y.data(), b.vy.data());
+    flight_axis(n, f, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), k, p.m0z.data(), p.m1z.data(),
+                p.m2z.data(), steps, dt_, b.z.data(), b.vz.data());
+  } else {
+    flight_axis(n, f, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), steps, dt_, b.x.data(), b.vx.data());
+    flight_axis(n, f, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), steps, dt_, b.y.data(), b.vy.data());
+    flight_axis(n, f, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), steps, dt_, b.z.data(), b.vz.data());
+  }
   plan_.view_stale = false;
 }
 
 namespace {
 
 // One axis of the flights' restart (restart_flights): each flying bead brought to now on its closed form
-// (as sync_view brings it, written to the beads' view too), then a closed form from there, its
-// acceleration taking q/m of the change of the field it follows, its rate the field's new slope. One pass,
-// branch-free over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask
-// of doubles, not of chars).
+// (as sync_view brings it, the moved charges' moments with it, written to the beads' view too), then a
+// closed form from there, its acceleration taking q/m of the change of the field it follows (the moved
+// charges' and the re-basing's), its rate the field's new slope, its moments zero. One pass, branch-free
+// over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask of doubles,
+// not of chars).
 void restart_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict q_over_m,
-                  double held_steps, double inv_dt, const double* __restrict base, const double* __restrict slope,
-                  double steps, double tau, double* __restrict position, double* __restrict velocity,
+                  double held_steps, double dt, const double* __restrict base, const double* __restrict slope,
+                  double steps, double* __restrict position, double* __restrict velocity,
                   double* __restrict x0, double* __restrict v0, double* __restrict a0, double* __restrict jerk,
-                  double* __restrict e0, double* __restrict held_slope) {
-  const double half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+                  double* __restrict e0, double* __restrict held_slope, double* __restrict m0, double* __restrict m1,
+                  double* __restrict m2) {
+  const double tau = held_steps * dt, half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
+  const double half_steps2 = 0.5 * held_steps * held_steps, dt2 = dt * dt, inv_dt = 1 / dt;
   for (std::size_t i = 0; i < n; ++i) {
     const bool flying = flying_mask[i] != 0;
-    const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3;
-    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2;
+    const double k = q_over_m[i];
+    const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3 +
+                     moved_position(k, m0[i], m1[i], m2[i], held_steps, half_steps2, dt2);
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(k, m0[i], m1[i], held_steps, dt);
     const double e = base[i] + steps * slope[i];
     const double held = e0[i] + held_steps * held_slope[i];
-    const double k = q_over_m[i];
     const double a = a0[i] + jerk[i] * tau + k * (e - held);
     position[i] = flying ? x : position[i];
     velocity[i] = flying ? v : velocity[i];
@@ -224,6 +267,9 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
     v0[i] = flying ? v : v0[i];
     e0[i] = flying ? e : e0[i];
     held_slope[i] = flying ? slope[i] : held_slope[i];
+    m0[i] = 0;
+    m1[i] = 0;
+    m2[i] = 0;
   }
 }
 
@@ -232,7 +278,6 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
 void DemSystem::follow_field() {
   plan_.field_version = field_.changes();
   plan_.other_changes = field_.changes() - field_.moved_sources();
-  field_.clear_moved_charge();
 }
 
 void DemSystem::restart_flights() {
@@ -241,17 +286,17 @@ void DemSystem::restart_flights() {
   Beads& b = beads_;
   FlightPlan& p = plan_;
   const std::size_t n = b.size();
-  const double held_steps = double(steps_ - p.flights_start), tau = held_steps * dt_, inv_dt = 1 / dt_;
+  const double held_steps = double(steps_ - p.flights_start);
   const double* flying = p.flying.data();
-  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_x, field.slope_x, field.steps,
-               tau, b.x.data(), b.vx.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
-               p.field_slope_x.data());
-  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_y, field.slope_y, field.steps,
-               tau, b.y.data(), b.vy.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
-               p.field_slope_y.data());
-  restart_axis(n, flying, p.q_over_m.data(), held_steps, inv_dt, field.base_z, field.slope_z, field.steps,
-               tau, b.z.data(), b.vz.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
-               p.field_slope_z.data());
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_x, field.slope_x, field.steps,
+               b.x.data(), b.vx.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
+               p.field_slope_x.data(), p.m0x.data(), p.m1x.data(), p.m2x.data());
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_y, field.slope_y, field.steps,
+               b.y.data(), b.vy.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
+               p.field_slope_y.data(), p.m0y.data(), p.m1y.data(), p.m2y.data());
+  restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_z, field.slope_z, field.steps,
+               b.z.data(), b.vz.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
+               p.field_slope_z.data(), p.m0z.data(), p.m1z.data(), p.m2z.data());
   p.flights_start = steps_;
   follow_field();
   p.view_stale = false;  // (the restart brought every flight to now in the view)
@@ -433,6 +478,7 @@ void DemSystem::begin_flights() {
     p.ex0.assign(field_.ex.begin(), field_.ex.end());
     p.ey0.assign(field_.ey.begin(), field_.ey.end());
     p.ez0.assign(field_.ez.begin(), field_.ez.end());
+    for (auto* m : {&p.m0x, &p.m0y, &p.m0z, &p.m1x, &p.m1y, &p.m1z, &p.m2x, &p.m2y, &p.m2z}) m->assign(n, 0.0);
   }
   p.flying.resize(n);
   double* __restrict flying_mask = p.flying.data();
@@ -459,7 +505,13 @@ void DemSystem::active_forces() {
   // §4: E at the active beads moves on in time as on the fixed path (a contact partner's field in it is
   // taken out at the contact, as it stands now); the flying beads hold theirs
   if (charging_) {
-    field_.add_moved_charges_of(b, act, na, steps_);  // (the flying beads' entries are where their flight began)
+    // (the flying beads' entries are where their flight began; their flights take the moved charges'
+    // field from this step on, by its moments)
+    FlightPlan& p = plan_;
+    FieldSolver::MovedMoments moments{double(steps_ - p.flights_start), p.m0x.data(), p.m0y.data(), p.m0z.data(),
+                                      p.m1x.data(), p.m1y.data(), p.m1z.data(), p.m2x.data(), p.m2y.data(),
+                                      p.m2z.data()};
+    field_.add_moved_charges_of(b, act, na, steps_, &moments);
     field_.extrapolate_some(act, na, steps_);
   }
   if (plan_.masked)  // §1
@@ -593,15 +645,10 @@ void DemSystem::step_block() {
     return;
   }
   active_forces();
-  // the field the flights follow changed: re-based beads restart them under it at once; charges moved at
-  // the contacts once they add up to block_restart_charge of the bed's mean |q| since the flights started.
-  // Smaller ones the flights take at the plan's end, their next sync (a contact moves charge at each of
-  // its steps; restarting every flight at each was most of what the moved charges cost, a quarter of the
-  // 8 g bed's time)
-  if (charging_ && field_.changes() != plan_.field_version &&
-      (field_.changes() - field_.moved_sources() != plan_.other_changes ||
-       field_.moved_charge() >= block_restart_charge_ * field_.mean_abs_charge()))
-    restart_flights();
+  // the field the flights follow changed its slope (beads re-based): every flight restarts under it. The
+  // charges moved at the contacts the flights take by their moments, with no restart (restarting every
+  // flight at each, a contact moving charge at each of its steps, had been 13% of the 8 g bed's time)
+  if (charging_ && field_.changes() - field_.moved_sources() != plan_.other_changes) restart_flights();
   kick();
 }
 
@@ -613,9 +660,9 @@ void DemSystem::stepping_field(std::vector<double>& ex, std::vector<double>& ey,
   const double steps = double(steps_ - plan_.flights_start);
   for (std::size_t i = 0; i < ex.size(); ++i) {
     if (plan_.active[i]) continue;
-    ex[i] = plan_.ex0[i] + steps * plan_.field_slope_x[i];
-    ey[i] = plan_.ey0[i] + steps * plan_.field_slope_y[i];
-    ez[i] = plan_.ez0[i] + steps * plan_.field_slope_z[i];
+    ex[i] = plan_.ex0[i] + steps * plan_.field_slope_x[i] + plan_.m0x[i];
+    ey[i] = plan_.ey0[i] + steps * plan_.field_slope_y[i] + plan_.m0y[i];
+    ez[i] = plan_.ez0[i] + steps * plan_.field_slope_z[i] + plan_.m0z[i];
   }
 }
 

@@ -84,12 +84,6 @@ struct RigConfig {
   // drifts, gravity, q E) over every bead, the flying ones masked (whole arrays vectorise; the active list
   // gathers); 0: never
   double block_masked_share = 0.35;
-  // within a plan, the flying beads restart under the field once the charge moved at the contacts since
-  // they started reaches this × the bed's mean |q|; a smaller one they take at the plan's end, their next
-  // sync. 0 (the default): at every moved charge. 0.01 keeps the field in docs/model.md's bound and saves
-  // 9% on the 8 g bed; off until the block stepper's 1 g plate rate against the fixed path's is settled
-  // (docs/physics.md)
-  double block_restart_charge = 0;
 
   // docs/model.md §8
   double bed_mass = 1e-3;             // kg

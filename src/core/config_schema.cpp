@@ -238,11 +238,6 @@ void rig_keys(SchemaBuilder& k) {
          "loops (kicks, drifts, gravity, q E) over every bead, the flying ones masked: the same run, cheaper once "
          "many beads are active (0: never)",
          TRIBO_AT(block_masked_share));
-  k.real("integration.block_restart_charge", "0", within(0, 1), "",
-         "within a block plan, the flying beads restart under the field once the charge moved since they "
-         "started reaches this × the bed's mean |q|; a smaller one they take at the plan's end (0: at every "
-         "moved charge; 0.01: 9% faster on the 8 g bed, off until the block stepper's 1 g plate rate is settled)",
-         TRIBO_AT(block_restart_charge));
   k.real("bed.mass", "1.0e-3", over(0, 1), "kg",
          "bed mass: round(mass / bead mass) beads (1 g → 95, 8 g → 764); the settled bed must fit",
          TRIBO_AT(bed_mass));

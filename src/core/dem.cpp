@@ -37,7 +37,6 @@ DemSystem::DemSystem(const RigConfig& c)
   block_steps_ = c.stepper == RigConfig::Stepper::block ? c.block_steps : 0;
   block_dense_share_ = c.block_dense_share;
   block_masked_share_ = c.block_masked_share;
-  block_restart_charge_ = c.block_restart_charge;
 }
 
 void DemSystem::add_bead(double x, double y, double z, double radius) {

@@ -64,11 +64,11 @@ struct FlightPlan {
   bool masked = false;
   std::uint64_t start = 0, end = 0;      // steps
   // the flying beads' closed forms run from `flights_start`: the interval's start, or the last step at
-  // which they restarted under a changed field (beads re-based, or the charge moved at the contacts
-  // reaching block_restart_charge), every flight from its state then
+  // which they restarted under a field whose slope changed (beads re-based), every flight from its state
+  // then
   std::uint64_t flights_start = 0;  // steps
   std::uint64_t field_version = 0;  // the field solver's changes() the flights follow
-  std::uint64_t other_changes = 0;  // of them, those not moved charges (sums, re-basings)
+  std::uint64_t other_changes = 0;  // of them, those not moved charges added to the bases (sums, re-basings)
   std::vector<unsigned char> active;     // per bead
   std::vector<int> active_beads;         // ascending
   std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
@@ -78,6 +78,10 @@ struct FlightPlan {
   std::vector<double> jx, jy, jz;        // m/s³, its rate of change: the field's extrapolation in time
   std::vector<double> ex0, ey0, ez0;     // V/m, the field then (charging on)
   std::vector<double> field_slope_x, field_slope_y, field_slope_z;  // V/m per step, its extrapolation's
+  // V/m, V/m·step, V/m·step²: the moved charges' field added at each flying bead since `flights_start`
+  // (Σ δ_k), with its moments in the steps n_k at which it came (Σ δ_k n_k, Σ δ_k n_k²): the flight
+  // takes each from its step on, (q/m) Σ δ_k (n − n_k)²/2 dt² on its closed form (charging on)
+  std::vector<double> m0x, m0y, m0z, m1x, m1y, m1z, m2x, m2y, m2z;
   std::vector<double> q_over_m;          // C/kg, at `start`, for the restarts
   std::vector<double> flying;            // per bead, 1 flying, 0 active (a mask the restarts vectorise with)
   std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
@@ -256,7 +260,6 @@ class DemSystem {
   double block_dense_share_ = 0;  // a plan with this share of active beads steps them all (0: never)
   double block_masked_share_ = 0;  // a plan with this share runs its loops masked (0: never)
   // within a plan, the flights restart on moved charges once they reach this × the bed's mean |q| (0: at each)
-  double block_restart_charge_ = 0;
   mutable FlightPlan plan_;
 };
 

@@ -447,7 +447,6 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
   // the field of the charge moved on bead j since the refreshes, at today's positions, into the levels'
   // bases and into their sum. Without re-basing, queued and added with the others moved at this step
   // (add_queued_charges); with it, at once, because its riding rate also moves the sum's base.
-  moved_charge_ += std::max(std::fabs(dq_far), std::fabs(dq_near));
   if (!rebasing()) {
     queued_.push_back({b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near});
     return;
@@ -456,7 +455,7 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
                    far_.base_x.data(), far_.base_y.data(), far_.base_z.data(), total_base_x_.data(),
                    total_base_y_.data(), total_base_z_.data());
   add_riding_rate(b, j, kCoulombConstant * dq_far, step);
-  ++moved_sources_;
+  ++riding_sources_;
 }
 
 namespace {
@@ -471,14 +470,34 @@ struct QueuedJob {
   bool split;
   double inner, inv_width;
   double *fx, *fy, *fz, *nx, *ny, *nz, *tx, *ty, *tz;
+  const FieldSolver::MovedMoments* moments;  // or null
 };
 
 constexpr std::size_t kQueuedTile = 256;  // beads: 12 arrays of 256 doubles, 24 kB, fit L1
 
+// One component of a tile's moments: its change δ = after − before into m0, δ s into m1, δ s² into m2
+void add_moments(std::size_t len, const double* __restrict before, const double* __restrict after, double s,
+                 double* __restrict m0, double* __restrict m1, double* __restrict m2) {
+  const double s2 = s * s;
+  for (std::size_t i = 0; i < len; ++i) {
+    const double change = after[i] - before[i];
+    m0[i] += change;
+    m1[i] += change * s;
+    m2[i] += change * s2;
+  }
+}
+
 void run_queued(void* context) {
   const QueuedJob* j = static_cast<const QueuedJob*>(context);
+  const FieldSolver::MovedMoments* m = j->moments;
+  double before[3][kQueuedTile];  // the tile's sum before this step's sources, for the moments
   for (std::size_t t0 = j->first; t0 < j->last; t0 += kQueuedTile) {
     const std::size_t len = std::min(kQueuedTile, j->last - t0);
+    if (m) {
+      std::copy(j->tx + t0, j->tx + t0 + len, before[0]);
+      std::copy(j->ty + t0, j->ty + t0 + len, before[1]);
+      std::copy(j->tz + t0, j->tz + t0 + len, before[2]);
+    }
     for (std::size_t s = 0; s < j->count; ++s) {
       const FieldSolver::QueuedCharge& c = j->sources[s];
       if (j->split)
@@ -489,12 +508,17 @@ void run_queued(void* context) {
         add_point_charge(j->x + t0, j->y + t0, j->z + t0, len, c.x, c.y, c.z, c.kq_far, j->fx + t0, j->fy + t0,
                          j->fz + t0, j->tx + t0, j->ty + t0, j->tz + t0);
     }
+    if (m) {
+      add_moments(len, before[0], j->tx + t0, m->steps, m->m0x + t0, m->m1x + t0, m->m2x + t0);
+      add_moments(len, before[1], j->ty + t0, m->steps, m->m0y + t0, m->m1y + t0, m->m2y + t0);
+      add_moments(len, before[2], j->tz + t0, m->steps, m->m0z + t0, m->m1z + t0, m->m2z + t0);
+    }
   }
 }
 
 }  // namespace
 
-void FieldSolver::add_queued_charges(const Beads& b) {
+void FieldSolver::add_queued_charges(const Beads& b, const MovedMoments* moments) {
   if (queued_.empty()) return;
   const std::size_t n = b.size();
   QueuedJob first{b.x.data(), b.y.data(), b.z.data(), queued_.data(), queued_.size(), 0, n, split_,
@@ -502,7 +526,7 @@ void FieldSolver::add_queued_charges(const Beads& b) {
                   far_.base_x.data(), far_.base_y.data(), far_.base_z.data(),
                   split_ ? near_.base_x.data() : nullptr, split_ ? near_.base_y.data() : nullptr,
                   split_ ? near_.base_z.data() : nullptr,
-                  total_base_x_.data(), total_base_y_.data(), total_base_z_.data()};
+                  total_base_x_.data(), total_base_y_.data(), total_base_z_.data(), moments};
   HelperThread* two = helper(n);
   if (two) {  // the beads in two halves, a tile boundary between them (each bead's sums are its own)
     QueuedJob second = first;
@@ -553,7 +577,6 @@ void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   for (double t : lane) total += t;
   const double threshold = n ? settings_.charge_tolerance * total / double(n) : 0.0;
   moved_threshold_ = threshold;
-  mean_abs_charge_ = n ? total / double(n) : 0.0;
   // the beads whose charge moved by the threshold: a block of beads looked at as one (most steps, none
   // moved), each bead of a block that has one
   const double* held_far = far_.held_q.data();  // (add_if_moved writes them: no __restrict here)
@@ -649,12 +672,13 @@ void FieldSolver::update(const Beads& b, std::uint64_t step) {
   extrapolate_all(step);
 }
 
-void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count, std::uint64_t step) {
+void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int count, std::uint64_t step,
+                                       const MovedMoments* moments) {
   const std::size_t n = b.size();
   if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
   for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_, step);
-  add_queued_charges(b);
+  add_queued_charges(b, moments);
 }
 
 void FieldSolver::extrapolate_all(std::uint64_t step) {

@@ -69,10 +69,23 @@ class FieldSolver {
   // update() makes for all of them (the block stepper's active beads between two updates). The
   // reference path keeps its last direct sum.
   void extrapolate_some(const int* which, int count, std::uint64_t step);
+  // The moments in time of the moved charges' fields that one add_moved_charges_of adds, per bead and
+  // component: the block stepper's flights take each moved charge from its step on in closed form, with
+  // no pass over their own arrays (docs/physics.md). Each bead's change δ (V/m), at `steps` steps into
+  // the flights, goes into m0 += δ, m1 += δ steps, m2 += δ steps².
+  struct MovedMoments {
+    double steps = 0;
+    double *m0x = nullptr, *m0y = nullptr, *m0z = nullptr;
+    double *m1x = nullptr, *m1y = nullptr, *m1z = nullptr;
+    double *m2x = nullptr, *m2y = nullptr, *m2z = nullptr;
+  };
   // The charge moved on the `count` beads of `which` since the field last held it, added as update()
   // adds it (against the threshold of the last update): the contact partners of an active bead see it at
-  // once, as on the fixed path.
-  void add_moved_charges_of(const Beads& beads, const int* which, int count, std::uint64_t step);
+  // once, as on the fixed path; with `moments`, its field's moments go there too. (With re-basing on, a
+  // moved charge rides its bead and changes the slope: it is added at once, counted among the other
+  // changes, and takes no moments.)
+  void add_moved_charges_of(const Beads& beads, const int* which, int count, std::uint64_t step,
+                            const MovedMoments* moments = nullptr);
   // Whether the beads `which` have left the field's extrapolation in time by its motion tolerance, so
   // that update() would refresh at `step`: the block stepper's check of its active beads between its
   // updates (its flying beads stay near the extrapolation's straight lines; an impact throws an active
@@ -104,7 +117,7 @@ class FieldSolver {
     return l;
   }
   // a count that moves on whenever the field's extrapolation changes: a sum, a re-basing, a moved charge
-  std::uint64_t changes() const { return refreshes_ + near_refreshes_ + rebases_ + moved_sources_; }
+  std::uint64_t changes() const { return refreshes_ + near_refreshes_ + rebases_ + moved_sources_ + riding_sources_; }
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
     have_patch_ = false;
@@ -142,12 +155,8 @@ class FieldSolver {
   bool reference() const { return settings_.reference; }
   std::uint64_t refreshes() const { return refreshes_; }            // all-pairs sums
   std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
-  std::uint64_t moved_sources() const { return moved_sources_; }    // beads whose moved charge was added
-  // C: the charge moved on the beads and added to the field since clear_moved_charge(), each bead's the
-  // larger of its changes since its two levels held it (the block stepper's flights restart on it)
-  double moved_charge() const { return moved_charge_; }
-  void clear_moved_charge() { moved_charge_ = 0; }
-  double mean_abs_charge() const { return mean_abs_charge_; }  // C, the bed's mean |q| at the last update
+  // beads whose moved charge was added to the bases alone (not riding its bead: the slopes unchanged)
+  std::uint64_t moved_sources() const { return moved_sources_; }
   std::uint64_t rebases() const { return rebases_; }                // early refreshes by re-basing beads
   std::uint64_t rebased_beads() const { return rebased_beads_; }    // the beads they re-based
   bool split() const { return split_; }
@@ -182,7 +191,8 @@ class FieldSolver {
   void add_riding_rate(const Beads& beads, std::size_t j, double kq, std::uint64_t step);
   void add_moved_charges(const Beads& beads, std::uint64_t step);
   void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near, std::uint64_t step);
-  void add_queued_charges(const Beads& beads);  // the moved charges queued by add_moved_charge, at once
+  // the moved charges queued by add_moved_charge, at once (their moments too, if given)
+  void add_queued_charges(const Beads& beads, const MovedMoments* moments = nullptr);
   // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
   void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step);
   void load_single(const Beads& beads);
@@ -204,9 +214,8 @@ class FieldSolver {
   std::vector<double> total_base_x_, total_base_y_, total_base_z_, total_slope_x_, total_slope_y_, total_slope_z_;
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
+  std::uint64_t riding_sources_ = 0;  // moved charges added riding their beads (re-basing on)
   double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
-  double mean_abs_charge_ = 0;  // C, the last add_moved_charges' mean |q|
-  double moved_charge_ = 0;     // C, since clear_moved_charge()
   std::vector<QueuedCharge> queued_;  // (its capacity kept: at most one per bead)
   // the re-based beads' patch on the whole field since its last sum: E += patch + (step − patch_since) patch_slope
   std::vector<double> patch_x_, patch_y_, patch_z_;              // V/m

@@ -337,29 +337,58 @@ TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
   EXPECT_NE(static_cast<const DemSystem&>(masked_loops).beads().z, static_cast<const DemSystem&>(settled).beads().z);
 }
 
-TEST(BlockStepperTest, SmallMovedChargesWaitForThePlansEnd) {
-  // integration.block_restart_charge: within a plan the flights restart under the field once the charge
-  // moved at the contacts since they started reaches that share of the bed's mean |q|; smaller moves they
-  // take at the plan's end. The 8 g bed shaken from settled, charging, 0.1 s: at 0 (the default) every
-  // moved charge restarts them; at 0.01 the first impacts (each a good part of the bed's charge) still do,
-  // and the small moves of a contact's later steps wait. (That the field the flights follow stays within
-  // docs/model.md's bound at both: FieldTest.TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBed…)
+TEST(BlockStepperTest, AFlyingBeadTakesEachMovedChargeFromItsStepOn) {
+  // The charge moved at the active beads' contacts changes the field the flying beads step with at that
+  // step (DemSystem::stepping_field), and their flights take it from then on, by its moments, with no
+  // restart. The law, step by step within a plan: a flying bead's velocity changes over a step by
+  // (g + (q/m) (E_n + s/2)) dt, E_n its field at the step's start and s the field's slope per step (the
+  // trapezoid of its straight line; a charge moved at the step's end acts from there). The 8 g bed
+  // shaken from settled, charging, block stepper, 5 ms after its first 0.05 s (the 1 g bed lands all at
+  // once, in dense plans, which have no flights).
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
-  DemSystem settled(c);
-  build_settled_bed(settled, c);
-  c.block_restart_charge = 0;
-  DemSystem every_charge(c);
-  c.block_restart_charge = 0.01;
-  DemSystem by_share(c);
-  testing::restore_each(settled, {&every_charge, &by_share});
-  every_charge.run(100000);
-  by_share.run(100000);
-  const std::uint64_t every = every_charge.flight_plan().flight_restarts, shared = by_share.flight_plan().flight_restarts;
-  EXPECT_GT(shared, 0u) << "a moved charge of the share restarts the flights at once";
-  // (about two thirds of them here, where the first impacts move much of the bed's charge)
-  EXPECT_LT(4 * shared, 3 * every) << "the smaller ones wait for the plan's end";
-  EXPECT_GT(std::fabs(by_share.bead_charge()), 0.0);
-  RecordProperty("flight_restarts", std::to_string(shared) + " of " + std::to_string(every));
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(50000);
+  const double dt = s.time_step();
+  const DemSystem& view = s;
+  std::vector<double> ex, ey, ez, ex1, ey1, ez1;
+  int checked = 0, with_moved_charge = 0;
+  double worst = 0, largest_jump = 0;  // m/s; m/s, the largest (q/m) δ dt of a moved charge at a flying bead
+  for (int step = 0; step < 5000; ++step) {
+    const FlightPlan& plan = s.flight_plan();
+    const bool in_plan = plan.valid && !plan.dense;
+    const std::uint64_t plans = plan.plans, restarts = plan.flight_restarts, since = plan.flights_start;
+    const std::vector<double> vx = view.beads().vx, vy = view.beads().vy, vz = view.beads().vz;
+    s.stepping_field(ex, ey, ez);
+    std::vector<double> flying = plan.flying;
+    const std::vector<double> sx = plan.field_slope_x, sy = plan.field_slope_y, sz = plan.field_slope_z;
+    s.step();
+    if (!in_plan || s.flight_plan().plans != plans || s.flight_plan().flight_restarts != restarts ||
+        s.flight_plan().flights_start != since || !s.flight_plan().valid)
+      continue;  // the plan ended (or restarted) at this step: its field was made anew
+    s.stepping_field(ex1, ey1, ez1);
+    const Beads& b = view.beads();
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (flying[i] == 0 || b.charge[i] == 0) continue;
+      const double k = b.charge[i] * b.inv_mass[i];
+      const double jump = k * dt * std::sqrt(std::pow(ex1[i] - ex[i] - sx[i], 2) + std::pow(ey1[i] - ey[i] - sy[i], 2) +
+                                              std::pow(ez1[i] - ez[i] - sz[i], 2));
+      largest_jump = std::max(largest_jump, jump);
+      with_moved_charge += jump > 1e-14;
+      const double dvx = b.vx[i] - vx[i] - k * (ex[i] + 0.5 * sx[i]) * dt;
+      const double dvy = b.vy[i] - vy[i] - k * (ey[i] + 0.5 * sy[i]) * dt;
+      const double dvz = b.vz[i] - vz[i] - (-c.gravity + k * (ez[i] + 0.5 * sz[i])) * dt;
+      worst = std::max(worst, std::sqrt(dvx * dvx + dvy * dvy + dvz * dvz));
+      ++checked;
+    }
+  }
+  ASSERT_GT(checked, 10000) << "flying, charged bead-steps within plans";
+  // moved charges reached flying beads within their plans, each by far more than the law's rounding
+  ASSERT_GT(with_moved_charge, 100);
+  EXPECT_GT(largest_jump, 1e3 * 1e-15);
+  EXPECT_LE(worst, 1e-15) << "m/s: a flying bead's velocity change over a step against the field it steps with";
+  RecordProperty("flying_bead_steps_checked", std::to_string(checked));
+  RecordProperty("with_a_moved_charge", std::to_string(with_moved_charge));
 }
 
 TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {

@@ -177,16 +177,14 @@ TEST(FieldTest, TheBlockSteppersFieldMeetsTheErrorBoundWhileAFreshBedStartsCharg
   // the same on the block stepper, whose flying beads follow the field's extrapolation between its
   // updates: at the first impacts of the 8 g bed, where the whole bed lands on the plate at once, the
   // active beads leave the extrapolation, and the interval ends for the field to be summed anew (without
-  // that check, 4.7e-3 here); with the flights restarting on every moved charge (the default) and on 0.01
-  // of the bed's mean |q| (integration.block_restart_charge; never restarting on them, 3.5e-2)
-  for (double restart_charge : {0.0, 0.01}) {
-    DemSystem s = testing::settled_charging_bed_8g(100000000, RigConfig::Stepper::block, restart_charge);
-    const double worst = worst_field_error(s, 80);
-    EXPECT_GT(s.bead_charge(), 0.0);
-    EXPECT_GT(s.flight_plan().field_ends, 0u);
-    EXPECT_LE(worst, 1e-3) << "block stepper, restart share " << restart_charge << ": RMS relative error of E";
-    RecordProperty("fresh_field_rms_error_block_restart_" + std::to_string(restart_charge), std::to_string(worst));
-  }
+  // that check, 4.7e-3 here); the flights take each charge moved at the contacts from its step on, by its
+  // moments (without them, 3.5e-2)
+  DemSystem s = testing::settled_charging_bed_8g(100000000, RigConfig::Stepper::block);
+  const double worst = worst_field_error(s, 80);
+  EXPECT_GT(s.bead_charge(), 0.0);
+  EXPECT_GT(s.flight_plan().field_ends, 0u);
+  EXPECT_LE(worst, 1e-3) << "block stepper: RMS relative error of E";
+  RecordProperty("fresh_field_rms_error_block", std::to_string(worst));
 }
 
 TEST(FieldTest, ProductionFieldLeavesTheChargeHistoryUnchanged) {

@@ -27,12 +27,10 @@ inline RigConfig bed_rig(double mass, double settle_time_max = 0.3, bool chargin
 
 // A settled, charging 8 g bed (764 beads); its field is split into near and far parts when
 // split_beads ≤ 764, as in large beds.
-inline DemSystem settled_charging_bed_8g(int split_beads, RigConfig::Stepper stepper = RigConfig::Stepper::fixed,
-                                         double block_restart_charge = RigConfig().block_restart_charge) {
+inline DemSystem settled_charging_bed_8g(int split_beads, RigConfig::Stepper stepper = RigConfig::Stepper::fixed) {
   RigConfig c = bed_rig(8e-3, 0.3, true);
   c.charging.field.split_beads = split_beads;
   c.stepper = stepper;
-  c.block_restart_charge = block_restart_charge;
   DemSystem s(c);
   build_settled_bed(s, c);
   return s;
