@@ -12,8 +12,8 @@
 // flight takes from then on: x gains (q/m) Σ δ_k (n − n_k)² dt²/2, kept as three moments per component that
 // the field solver adds to with the moved charge (no pass over the flights). A re-basing changes the
 // field's slope: then every flight restarts from its state under the new field. So every bead steps with
-// the field the fixed path would give it. At the interval's end every bead is brought to that step and the forces of all of them are
-// computed as the fixed path would. The interval also ends once the active beads have left the field's
+// the field the fixed path would give it. At the interval's end every bead is brought to that step and the
+// forces of all of them are computed as the fixed path would. The interval also ends once the active beads have left the field's
 // extrapolation by its motion tolerance, where the fixed path would sum the field anew (docs/model.md
 // §4's bound), unless a few of them can be re-based in the field there (field_rebase_beads).
 //
@@ -275,10 +275,7 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
 
 }  // namespace
 
-void DemSystem::follow_field() {
-  plan_.field_version = field_.changes();
-  plan_.other_changes = field_.changes() - field_.moved_sources();
-}
+void DemSystem::follow_field() { plan_.other_changes = field_.changes() - field_.moved_sources(); }
 
 void DemSystem::restart_flights() {
   const FieldSolver::Linear field = field_.linear(steps_);

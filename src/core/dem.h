@@ -67,8 +67,9 @@ struct FlightPlan {
   // which they restarted under a field whose slope changed (beads re-based), every flight from its state
   // then
   std::uint64_t flights_start = 0;  // steps
-  std::uint64_t field_version = 0;  // the field solver's changes() the flights follow
-  std::uint64_t other_changes = 0;  // of them, those not moved charges added to the bases (sums, re-basings)
+  // the field solver's changes() the flights follow that are not moved charges added to the bases (sums,
+  // re-basings): when it moves on, the field's slope changed and the flights restart
+  std::uint64_t other_changes = 0;
   std::vector<unsigned char> active;     // per bead
   std::vector<int> active_beads;         // ascending
   std::vector<int> pair_slots;           // list slots that may touch in the interval (both beads active)
@@ -216,7 +217,7 @@ class DemSystem {
   void end_flights();      // every bead to the current step, the plan ended
   void sync_view() const;  // the flying beads' entries in Beads to the current step
   void restart_flights();  // every flight from its state now, under the field solver's field now
-  // the flights from now follow the field as it is: its change count, and the charge moved since, from here
+  // the flights from now follow the field's slope as it is (its count of changes other than moved charges)
   void follow_field();
   void active_forces();    // the forces on the active beads, at a step inside a plan
   void compute_forces();
