@@ -109,7 +109,8 @@ def report_lines(first, second, per_bed):
 
 def combined(files):
     """The runs of several reports of the same check (the same beds, paths and duration, distinct seeds), as
-    (first, second, per_bed, seeds, duration): a long check run in parts, on one machine or on several."""
+    (first, second, per_bed, seed_list, duration), the parts' runs and seeds in the order given: a long check
+    run in parts, on one machine or on several."""
     parts = []
     for name in files:
         try:
