@@ -300,9 +300,37 @@ void DemSystem::restart_flights() {
   ++p.flight_restarts;
 }
 
-void DemSystem::end_flights() {
+void DemSystem::end_flights_before_forces() {
   sync_view();
   plan_.valid = false;
+}
+
+void DemSystem::end_flights() {
+  sync_view();
+  if (plan_.valid && !plan_.dense && charging_) flying_forces_to_now();
+  plan_.valid = false;
+}
+
+// A plan ended before its end (the mutable view, a new drive, a change of settings): the next plan
+// starts from the beads' forces and field as they stand, but a flying bead's entries are still those of
+// its flight's start. Its acceleration is now a0 + j τ + (q/m) m0 (the closed form's), its field
+// E0 + n s + m0 (stepping_field's): both written back, as the plan's end would have computed them.
+void DemSystem::flying_forces_to_now() {
+  FlightPlan& p = plan_;
+  Beads& b = beads_;
+  const std::size_t n = b.size();
+  if (p.ex0.size() != n || p.m0x.size() != n) return;
+  const double steps = double(steps_ - p.flights_start), tau = steps * dt_;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.flying[i] == 0) continue;
+    const double k = p.q_over_m[i];
+    b.fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * p.m0x[i]);
+    b.fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * p.m0y[i]);
+    b.fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * p.m0z[i]);
+    field_.ex[i] = p.ex0[i] + steps * p.field_slope_x[i] + p.m0x[i];
+    field_.ey[i] = p.ey0[i] + steps * p.field_slope_y[i] + p.m0y[i];
+    field_.ez[i] = p.ez0[i] + steps * p.field_slope_z[i] + p.m0z[i];
+  }
 }
 
 void DemSystem::begin_flights() {
@@ -550,7 +578,7 @@ void DemSystem::active_forces() {
 void DemSystem::step_block() {
   if (!lists_current_) reset_contacts();
   if (!forces_current_) {
-    end_flights();
+    end_flights_before_forces();
     plate_ = shaker_.at(time_);  // the drive may have changed since the last step
     compute_forces();
   }
@@ -635,7 +663,7 @@ void DemSystem::step_block() {
     // beads alone (a flying bead's closed-form velocity is already the whole step's)
     if (steps_ < plan_.end) ++plan_.early_ends;
     if (field_left && steps_ < plan_.end) ++plan_.field_ends;
-    end_flights();
+    end_flights_before_forces();
     neighbours_.update(b);
     compute_forces();
     kick();

@@ -214,7 +214,9 @@ class DemSystem {
   // block_stepper.cpp: one time step of the active beads; the plan made at need and ended at its end
   void step_block();
   void begin_flights();
-  void end_flights();      // every bead to the current step, the plan ended
+  void end_flights();      // every bead to the current step with its forces and field, the plan ended
+  void end_flights_before_forces();  // every bead to the current step, the plan ended: all forces follow
+  void flying_forces_to_now();       // the flying beads' forces and field entries of the current step
   void sync_view() const;  // the flying beads' entries in Beads to the current step
   void restart_flights();  // every flight from its state now, under the field solver's field now
   // the flights from now follow the field's slope as it is (its count of changes other than moved charges)

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include <tribo_rig/SaveCheckpoint.h>
 #include <tribo_rig/ShakerDrive.h>
@@ -214,7 +215,7 @@ class Simulator {
       if (checkpoint_steps && step_ % checkpoint_steps == 0) save_periodic_checkpoint();
       outputs_->emit(step_, *system_, sink_);
       if (sink_.take_cloud()) {
-        to_cloud(system_->beads(), system_->time(), cloud_);
+        to_cloud(std::as_const(*system_).beads(), system_->time(), cloud_);  // (the const view: a look ends no flight)
         sink_.cloud().publish(cloud_);
       }
       if (tf_every && step_ % tf_every == 0) publish_tf();

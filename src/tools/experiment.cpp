@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "core/checkpoint_file.h"
 #include "ros/msg_conversion.h"
@@ -156,7 +157,8 @@ RunResult run_experiment(const RunOptions& options) {
     }
     write_outputs(step + 1);
     if ((step + 1) % every_height == 0) {
-      const HeightStats h = bead_heights(system.beads(), scratch);
+      // (the const view: a look ends no flight, where the mutable one would end the plan here)
+      const HeightStats h = bead_heights(std::as_const(system).beads(), scratch);
       sum.mean += h.mean;
       sum.p95 += h.p95;
       sum.max += h.max;

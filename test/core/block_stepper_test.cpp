@@ -391,6 +391,47 @@ TEST(BlockStepperTest, AFlyingBeadTakesEachMovedChargeFromItsStepOn) {
   RecordProperty("with_a_moved_charge", std::to_string(with_moved_charge));
 }
 
+TEST(BlockStepperTest, APlanEndedEarlyLeavesEachFlyingBeadItsForceOfNow) {
+  // A plan ended before its end (the mutable view, a new drive, a change of settings) starts the next one
+  // from the beads' forces and field as they stand: a flying bead's must be those of now, q E_n and
+  // −m g + q E_n with E_n the field it steps with (its field at its flight's start moved on by the slope
+  // and the moved charges), not those of its flight's start. The 8 g bed shaken and charging, block
+  // stepper; the plan ended at its third step or later.
+  RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(50000);
+  const auto in_flight = [&] {
+    const FlightPlan& p = s.flight_plan();
+    return p.valid && !p.dense && s.step_count() >= p.flights_start + 3;
+  };
+  int tries = 0;
+  while (!in_flight() && tries++ < 1000) s.step();
+  ASSERT_TRUE(in_flight()) << "no plan three steps into its flights";
+  std::vector<double> ex, ey, ez;
+  s.stepping_field(ex, ey, ez);
+  const std::vector<double> flying = s.flight_plan().flying;
+  const std::vector<double> fx0 = static_cast<const DemSystem&>(s).beads().fx;
+  const Beads& b = s.beads();  // the mutable view: the plan ends here
+  ASSERT_FALSE(s.flight_plan().valid);
+  int checked = 0;
+  double worst = 0, stale = 0;  // N: against the force of now; the force of the flight's start against it
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    if (flying[i] == 0 || b.charge[i] == 0) continue;
+    const double q = b.charge[i];
+    worst = std::max({worst, std::fabs(b.fx[i] - q * ex[i]), std::fabs(b.fy[i] - q * ey[i]),
+                      std::fabs(b.fz[i] - (-b.mass[i] * c.gravity + q * ez[i]))});
+    worst = std::max({worst, std::fabs(q * (s.field().ex[i] - ex[i])), std::fabs(q * (s.field().ez[i] - ez[i]))});
+    stale = std::max(stale, std::fabs(fx0[i] - q * ex[i]));
+    ++checked;
+  }
+  ASSERT_GT(checked, 100) << "flying charged beads";
+  const double weight = b.mass[0] * c.gravity;
+  EXPECT_GT(stale, 1e3 * 1e-14 * weight) << "the field moved on since the flights began (else the test shows nothing)";
+  EXPECT_LE(worst, 1e-14 * weight) << "N: a flying bead's force and field against those of now";
+  RecordProperty("stale_force_N", std::to_string(stale));
+}
+
 TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {
   const RigConfig c = with_stepper(testing::bed_rig(1e-3, 0.2, true), RigConfig::Stepper::block);
   DemSystem s(c);
