@@ -152,36 +152,46 @@ def fit_charging(a, t, q, pours=None):
     return tau
 
 
-def collision_figures(a, data, start, n_beads, tau):
+def collision_figures(a, data, start, n_beads, tau, steady_from=0.0):
     s = data.collisions
     if not len(s):
         a.lack("collision rates, K_pp, K_pw, impact speeds, charge per collision",
                "no collisions/stats (a real rig's bag has none)")
         return
     t = s["t"]
-    # the run's totals: a chain of back-to-back windows ending at the last message
-    chain = []
-    k = len(t) - 1
-    while k >= 0:
-        chain.append(k)
-        begin = t[k] - s["window"][k]
-        if begin <= start + 1e-9:
-            break
-        earlier = np.nonzero(np.abs(t[:k] - begin) < 1e-6)[0]
-        if not len(earlier):
-            break
-        k = int(earlier[-1])
-    covered = float(sum(s["window"][k] for k in chain))
+
+    def chain(k):
+        """The back-to-back windows ending at message k, back to the start."""
+        links = []
+        while k >= 0:
+            links.append(k)
+            begin = t[k] - s["window"][k]
+            if begin <= start + 1e-9:
+                break
+            earlier = np.nonzero(np.abs(t[:k] - begin) < 1e-6)[0]
+            if not len(earlier):
+                break
+            k = int(earlier[-1])
+        return links
+
+    # the run's totals: the chain ending at the last message; from steady_from on, less the chain ending at
+    # the message there (both reach back to the same start)
+    terms = [(k, 1.0) for k in chain(len(t) - 1)]
+    if steady_from > 0:
+        at = np.nonzero(t >= start + steady_from - 1e-6)[0]
+        if len(at) and at[0] < len(t) - 1:
+            terms += [(k, -1.0) for k in chain(int(at[0]))]
+    covered = float(sum(sign * s["window"][k] for k, sign in terms))
     out = {"covered": {"value": covered, "unit": "s", "note": "back-to-back collisions/stats windows"}}
     rates = {}
     for kind in CONTACT_TYPES:
-        count = float(sum(s[kind + ".count"][k] for k in chain))
-        entry = {"collisions": int(count), "rate": {"value": count / covered if covered > 0 else None, "unit": "1/s"}}
+        count = float(sum(sign * s[kind + ".count"][k] for k, sign in terms))
+        entry = {"collisions": int(round(count)), "rate": {"value": count / covered if covered > 0 else None, "unit": "1/s"}}
         if count > 0:
             for field, unit, key in (("mean_impact_speed", "m/s", "mean_impact_speed"),
                                      ("charge_transferred", "C", "charge_transferred_per_collision"),
                                      ("charge_relaxed", "C", "charge_relaxed_per_collision")):
-                weighted = sum(s[kind + "." + field][k] * s[kind + ".count"][k] for k in chain) / count
+                weighted = sum(sign * s[kind + "." + field][k] * s[kind + ".count"][k] for k, sign in terms) / count
                 entry[key] = {"value": float(weighted), "unit": unit}
         rates[kind] = count / covered if covered > 0 else 0.0
         out[kind] = entry
@@ -223,7 +233,7 @@ def collision_figures(a, data, start, n_beads, tau):
     a.plots.append(plot_charge)
 
 
-def height_figures(a, data, start, stop):
+def height_figures(a, data, start, stop, steady_from=0.0):
     h = data.heights
     if not len(h):
         a.lack("bed heights (H0, mean, p95, max, Delta H) and the charge distribution",
@@ -231,7 +241,7 @@ def height_figures(a, data, start, stop):
         return
     t = h["t"] - start
     settled = t <= 1e-9
-    vibrating = t > 1e-9
+    vibrating = t > steady_from + 1e-9  # (t = 0: the settled bed)
     if stop is not None:
         vibrating &= t <= stop - start
     out = {"note": "bead-centre heights above the plate's mean position; p95 is the nearest-rank 95th "
@@ -358,8 +368,9 @@ def _join(parts):
     return joined
 
 
-def analyse(paths, rig, protocol="auto", start=None):
-    """Runs the analysis; returns an Analysis (results, tables, plots, notes)."""
+def analyse(paths, rig, protocol="auto", start=None, steady_from=0.0):
+    """Runs the analysis; returns an Analysis (results, tables, plots, notes). steady_from (s of shaking):
+    the collision rates and time-averaged heights count from then on (the charge from the start)."""
     a = Analysis(rig)
     kind, parts = _prepare(paths, protocol)
     for part in parts:
@@ -389,8 +400,11 @@ def analyse(paths, rig, protocol="auto", start=None):
         n_beads = int(data.bed_charge["bead_count"][-1])
     elif data.last_states is not None:
         n_beads = len(data.last_states[3])
-    collision_figures(a, data, t0, n_beads, tau)
-    height_figures(a, data, t0, stop)
+    if steady_from > 0:
+        a.results["steady_from"] = {"value": float(steady_from), "unit": "s of shaking",
+                                    "note": "collision rates and time-averaged heights from then on"}
+    collision_figures(a, data, t0, n_beads, tau, steady_from)
+    height_figures(a, data, t0, stop, steady_from)
     shaker_figures(a, data, t0, stop, rig.gravity)
     return a
 

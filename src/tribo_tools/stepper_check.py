@@ -3,8 +3,12 @@ time steps"), or, with --against KEY=VALUE, the fixed path against itself with t
 setting change the bed beyond the spread between seeds?). For each bed, independent seeds are run on both
 paths with tribo_run, full physics, and the tools' own analysis reads each bag: the time-averaged mean and
 95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate,
-K_pw = N_pw/(N_pp + N_pw) and the specific charge Q(t) at 2, 5 and 10 s. Each figure's two means must agree
-within 2σ of their difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON
+K_pw = N_pw/(N_pp + N_pw) and the specific charge Q(t) at 2, 5 and 10 s. The rates and heights are those of
+the shaken bed from --steady-from (2 s) on: a settled bed is a layer of beads at rest at one height, and its
+first second of shaking is all of them bouncing in step until that breaks up, which rounding sets (the fixed
+path itself, its settled heights moved by 1e-12 m, changes that second's plate rate and heights by 1–3% at
+5–12σ; docs/physics.md). Q(t) counts from the start. Each figure's two means must agree within 2σ of their
+difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON
 file; exit 1 if a figure disagrees. --first-seed and --combine run a long check in parts (on one machine
 or several) and compare the parts' runs as one.
 """
@@ -35,8 +39,8 @@ def run(bed_mass, seed, duration, path_sets, out, sets=()):
     return os.path.join(out, "run.bag")
 
 
-def figures(bag, rig, duration):
-    a = analyse([bag], rig)
+def figures(bag, rig, duration, steady_from=0.0):
+    a = analyse([bag], rig, steady_from=steady_from)
     r = a.results
     col, h = r["collisions"], r["heights"]
     out = {
@@ -109,7 +113,7 @@ def report_lines(first, second, per_bed):
 
 def combined(files):
     """The runs of several reports of the same check (the same beds, paths and duration, distinct seeds), as
-    (first, second, per_bed, seed_list, duration), the parts' runs and seeds in the order given: a long check
+    (first, second, per_bed, seed_list, duration, steady_from), the parts' runs and seeds in the order given: a long check
     run in parts, on one machine or on several."""
     parts = []
     for name in files:
@@ -124,6 +128,9 @@ def combined(files):
         if not isinstance(r, dict) or "seed_list" not in r or not r.get("figures"):
             raise UserError(f"--combine: {name} does not name its seeds and figures (a report written before "
                             "--first-seed, or not a stepper_check report)")
+        if r.get("steady_from_s", 0.0) != r0.get("steady_from_s", 0.0):
+            raise UserError(f"--combine: {name} counts rates and heights from {r.get('steady_from_s', 0.0):g} s, "
+                            f"{name0} from {r0.get('steady_from_s', 0.0):g} s; only one window combines")
         if r["duration_s"] != r0["duration_s"]:
             raise UserError(f"--combine: {name} ran {r['duration_s']:g} s, {name0} {r0['duration_s']:g} s; "
                             "only runs of one duration combine")
@@ -154,7 +161,7 @@ def combined(files):
                     runs[side].append({fig: entries[fig][key][k] for fig in figures_of})
         per_bed.append((bed, runs[0], runs[1]))
     seed_list = [seed for name, r in parts for seed in r["seed_list"]]
-    return first, second, per_bed, seed_list, r0["duration_s"]
+    return first, second, per_bed, seed_list, r0["duration_s"], r0.get("steady_from_s", 0.0)
 
 
 def main(argv=None):
@@ -165,6 +172,9 @@ def main(argv=None):
                     help="the first seed (default 1): seeds first-seed … first-seed + seeds − 1, so that a long "
                     "check can run in parts, to be put together with --combine")
     ap.add_argument("--duration", type=float, default=10.0, help="s of shaking per run (default 10)")
+    ap.add_argument("--steady-from", type=float, default=2.0, metavar="S",
+                    help="s of shaking from which the collision rates and heights count (default 2: after the "
+                    "settled layer's bouncing in step has broken up); Q(t) counts from the start")
     ap.add_argument("--out", default="stepper_check.json")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     type=setting, help="a configuration override for both paths (repeatable), e.g. "
@@ -178,17 +188,18 @@ def main(argv=None):
     args = ap.parse_args(argv)
     try:
         if args.combine:
-            first, second, per_bed, seed_list, duration = combined(args.combine)
+            first, second, per_bed, seed_list, duration, steady_from = combined(args.combine)
         else:
             first, second, per_bed = run_check(args)
             seed_list, duration = list(range(args.first_seed, args.first_seed + args.seeds)), args.duration
+            steady_from = args.steady_from
     except (UserError, subprocess.CalledProcessError) as error:
         print(f"stepper_check: {error}", file=sys.stderr)
         return 1
     report, lines, failed = report_lines(first, second, per_bed)
     with open(args.out, "w") as f:
-        json.dump({"seeds": len(seed_list), "seed_list": seed_list, "duration_s": duration, "figures": report}, f,
-                  indent=2)
+        json.dump({"seeds": len(seed_list), "seed_list": seed_list, "duration_s": duration,
+                   "steady_from_s": steady_from, "figures": report}, f, indent=2)
     print("\n".join(lines))
     print(f"[stepper_check] {len(report) - failed} of {len(report)} figures agree within 2σ ({len(seed_list)} seeds a "
           f"path); written {args.out}", file=sys.stderr)
@@ -201,6 +212,9 @@ def run_check(args):
         raise UserError("--seeds must be at least 2 (the error is the spread between seeds)")
     if args.first_seed < 1:
         raise UserError(f"--first-seed must be at least 1, not {args.first_seed}")
+    if not 0 <= args.steady_from < args.duration:
+        raise UserError(f"--steady-from must be at least 0 and below --duration ({args.duration:g} s), not "
+                        f"{args.steady_from:g}")
     rig = RigValues()
     two_paths = paths(args.against)
     (first, _), (second, _) = two_paths
@@ -214,7 +228,7 @@ def run_check(args):
                     print(f"[stepper_check] {1e3 * bed:g} g bed, seed {seed}, {label}, "
                           f"{args.duration:g} s", file=sys.stderr, flush=True)
                     out = os.path.join(work, f"{bed}_{number}_{seed}")
-                    per_path[number].append(figures(run(bed, seed, args.duration, path_sets, out, args.set), rig,
-                                                    args.duration))
+                    bag = run(bed, seed, args.duration, path_sets, out, args.set)
+                    per_path[number].append(figures(bag, rig, args.duration, args.steady_from))
             per_bed.append((bed, per_path[0], per_path[1]))
     return first, second, per_bed

@@ -1,17 +1,21 @@
 """scripts/stepper_check --against: the fixed path against itself under a setting. The same settings on both
 paths give the same figures and agree; a setting that changes the bed (three times the drive's amplitude)
 is found, on the second path alone; a malformed setting is refused with its form named. A check run in parts
-(--first-seed) runs the seeds it names and combines into one (--combine); parts that share a seed are refused."""
+(--first-seed) runs the seeds it names and combines into one (--combine); parts that share a seed, or count
+from another --steady-from, are refused. The rates and heights count from --steady-from on, Q(t) from the
+start."""
 import contextlib
 import io
 import json
 import os
 import unittest
 
+import numpy as np
+
 from study_fixtures import WorkDirTest
 from tribo_tools import stepper_check
 
-SMALL_BED = ["--beds", "0.0003", "--seeds", "3", "--duration", "1"]  # 28 beads, 1 s of shaking
+SMALL_BED = ["--beds", "0.0003", "--seeds", "3", "--duration", "1", "--steady-from", "0.5"]  # 28 beads, 1 s
 
 
 class AgainstTest(WorkDirTest):
@@ -59,7 +63,7 @@ class PartsTest(WorkDirTest):
     def part(self, name, first_seed):
         out = os.path.join(self.dir, name)
         args = ["--beds", "0.0003", "--seeds", "2", "--first-seed", str(first_seed), "--duration", "1", "--out", out,
-                "--against", "integration.time_step=1e-6"]
+                "--steady-from", "0.5", "--against", "integration.time_step=1e-6"]
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             self.assertEqual(stepper_check.main(args), 0)
         with open(out) as f:
@@ -79,7 +83,7 @@ class PartsTest(WorkDirTest):
         # the second part's first run is seed 3's, as tribo_run gives it on its own
         alone = stepper_check.figures(
             stepper_check.run(0.0003, 3, 1.0, ["integration.stepper=fixed"], os.path.join(self.dir, "seed3")),
-            stepper_check.RigValues(), 1.0)
+            stepper_check.RigValues(), 1.0, 0.5)
         heights = {r["figure"]: r for r in b["figures"]}["height_mean_mm"]
         self.assertEqual(heights["first_values"][0], alone["height_mean_mm"])
         self.assertNotIn(alone["height_mean_mm"], {r["figure"]: r for r in a["figures"]}["height_mean_mm"]["first_values"])
@@ -103,6 +107,63 @@ class PartsTest(WorkDirTest):
         self.assertEqual(status, 1)
         self.assertIn("share seeds [2]", err)
         self.assertFalse(os.path.exists(out))
+
+    def test_parts_that_count_from_another_time_are_refused(self):
+        file_a, a = self.part("a.json", 1)
+        a["seed_list"], a["steady_from_s"] = [3, 4], 0.25
+        file_b = os.path.join(self.dir, "b.json")
+        with open(file_b, "w") as f:
+            json.dump(a, f)
+        status, err, out = self.combine(file_a, file_b)
+        self.assertEqual(status, 1)
+        self.assertIn("counts rates and heights from 0.25 s", err)
+        self.assertFalse(os.path.exists(out))
+
+
+class SteadyFromTest(WorkDirTest):
+    prefix = "stepper_check_steady_test_"
+
+    def test_rates_and_heights_count_from_steady_from_and_the_charge_from_the_start(self):
+        from tribo_tools.bags import read_bags
+        rig = stepper_check.RigValues()
+        bag = stepper_check.run(0.0003, 5, 2.0, ["integration.stepper=block"], os.path.join(self.dir, "run"))
+        whole, late = stepper_check.figures(bag, rig, 2.0), stepper_check.figures(bag, rig, 2.0, 1.0)
+        data = read_bags([bag])
+        start = stepper_check.analyse([bag], rig).results["start"]["value"]
+        # by hand: in a run shorter than the collisions/stats window each message counts from the start, so
+        # the count from 1 s on is the last message's less that of the message at 1 s
+        s, h = data.collisions, data.heights
+        self.assertTrue(np.allclose(s["window"], s["t"] - start))
+        last, at = len(s["t"]) - 1, int(np.argmin(np.abs(s["t"] - (start + 1.0))))
+        self.assertAlmostEqual(s["t"][at] - start, 1.0, places=6)
+        rate = float((s["bead_plate.count"][last] - s["bead_plate.count"][at]) / (s["t"][last] - s["t"][at]))
+        self.assertAlmostEqual(late["N_pw_per_s"], rate, places=6)
+        states = h["t"] - start > 1.0 + 1e-9
+        self.assertAlmostEqual(late["height_mean_mm"], 1e3 * float(h["mean"][states].mean()), places=9)
+        self.assertNotEqual(late["height_mean_mm"], whole["height_mean_mm"])
+        self.assertNotEqual(late["N_pw_per_s"], whole["N_pw_per_s"])
+        self.assertIn("Q_2s_nC_per_g", late)
+        self.assertEqual(late["Q_2s_nC_per_g"], whole["Q_2s_nC_per_g"])
+
+    def test_the_rate_from_steady_from_does_not_depend_on_the_collision_window(self):
+        # the same run with a 0.3 s collisions/stats window: the rate from 1 s on is put together from a chain
+        # of windows on both sides of the subtraction, and comes out the same
+        rig = stepper_check.RigValues()
+        rates = []
+        for window in ("3.0", "0.3"):
+            bag = stepper_check.run(0.0003, 5, 2.0, ["integration.stepper=block"], os.path.join(self.dir, window),
+                                    [f"output.collision_window={window}"])
+            rates.append(stepper_check.figures(bag, rig, 2.0, 1.0)["N_pw_per_s"])
+        self.assertGreater(rates[0], 0)
+        self.assertAlmostEqual(rates[1], rates[0], places=6)
+
+    def test_a_window_beyond_the_run_is_refused(self):
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            status = stepper_check.main(["--beds", "0.0003", "--seeds", "2", "--duration", "1",
+                                         "--out", os.path.join(self.dir, "x.json")])
+        self.assertEqual(status, 1)
+        self.assertIn("--steady-from must be at least 0 and below --duration (1 s), not 2", err.getvalue())
 
 
 if __name__ == "__main__":
