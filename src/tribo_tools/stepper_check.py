@@ -138,6 +138,10 @@ def combined(files):
         if paths_of != {(e["first"], e["second"]) for e in r0["figures"]}:
             raise UserError(f"--combine: {name} compares {sorted(paths_of)}, {name0} other paths")
         seeds = set(r["seed_list"])
+        for e in r["figures"]:
+            if len(e["first_values"]) != len(r["seed_list"]) or len(e["second_values"]) != len(r["seed_list"]):
+                raise UserError(f"--combine: {name} names {len(r['seed_list'])} seeds but holds "
+                                f"{len(e['first_values'])} and {len(e['second_values'])} runs of {e['figure']}")
         for other, other_seeds in seen.items():
             if seeds & other_seeds:
                 raise UserError(f"--combine: {name} and {other} share seeds {sorted(seeds & other_seeds)[:5]}; "
@@ -166,26 +170,38 @@ def combined(files):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--beds", default="0.001,0.008", help="bed masses, kg (default: the 1 g and 8 g beds)")
-    ap.add_argument("--seeds", type=int, default=4, help="independent beds per path (default 4)")
-    ap.add_argument("--first-seed", type=int, default=1,
+    ap.add_argument("--beds", help="bed masses, kg (default: the 1 g and 8 g beds)")
+    ap.add_argument("--seeds", type=int, help="independent beds per path (default 4)")
+    ap.add_argument("--first-seed", type=int,
                     help="the first seed (default 1): seeds first-seed … first-seed + seeds − 1, so that a long "
                     "check can run in parts, to be put together with --combine")
-    ap.add_argument("--duration", type=float, default=10.0, help="s of shaking per run (default 10)")
-    ap.add_argument("--steady-from", type=float, default=2.0, metavar="S",
+    ap.add_argument("--duration", type=float, help="s of shaking per run (default 10)")
+    ap.add_argument("--steady-from", type=float, metavar="S",
                     help="s of shaking from which the collision rates and heights count (default 2: after the "
                     "settled layer's bouncing in step has broken up); Q(t) counts from the start")
     ap.add_argument("--out", default="stepper_check.json")
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+    ap.add_argument("--set", action="append", metavar="KEY=VALUE",
                     type=setting, help="a configuration override for both paths (repeatable), e.g. "
                     "charging.enabled=false")
-    ap.add_argument("--against", action="append", default=[], metavar="KEY=VALUE", type=setting,
+    ap.add_argument("--against", action="append", metavar="KEY=VALUE", type=setting,
                     help="compare the fixed path with the fixed path under this override (repeatable), e.g. "
                     "integration.time_step=2e-6, instead of the fixed stepper with the block one")
     ap.add_argument("--combine", nargs="+", metavar="REPORT",
                     help="run nothing: put together the reports (--out files) of parts of one check, run with "
                     "distinct seeds, and compare their runs as one")
     args = ap.parse_args(argv)
+    run_options = {"--beds": "beds", "--seeds": "seeds", "--first-seed": "first_seed", "--duration": "duration",
+                   "--steady-from": "steady_from", "--set": "set", "--against": "against"}
+    given = [flag for flag, name in run_options.items() if getattr(args, name) is not None]
+    if args.combine and given:
+        print(f"stepper_check: --combine runs nothing, so {', '.join(given)} would not apply: the parts' reports "
+              "say how they ran", file=sys.stderr)
+        return 1
+    defaults = {"beds": "0.001,0.008", "seeds": 4, "first_seed": 1, "duration": 10.0, "steady_from": 2.0, "set": [],
+                "against": []}
+    for name, value in defaults.items():
+        if getattr(args, name) is None:
+            setattr(args, name, value)
     try:
         if args.combine:
             first, second, per_bed, seed_list, duration, steady_from = combined(args.combine)

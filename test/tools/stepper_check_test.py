@@ -1,9 +1,9 @@
 """scripts/stepper_check --against: the fixed path against itself under a setting. The same settings on both
 paths give the same figures and agree; a setting that changes the bed (three times the drive's amplitude)
 is found, on the second path alone; a malformed setting is refused with its form named. A check run in parts
-(--first-seed) runs the seeds it names and combines into one (--combine); parts that share a seed, or count
-from another --steady-from, are refused. The rates and heights count from --steady-from on, Q(t) from the
-start."""
+(--first-seed) runs the seeds it names and combines into one (--combine); parts that share a seed, count
+from another --steady-from or hold other than their seeds' runs are refused, and so are run options beside
+--combine. The rates and heights count from --steady-from on, Q(t) from the start."""
 import contextlib
 import io
 import json
@@ -106,6 +106,27 @@ class PartsTest(WorkDirTest):
         status, err, out = self.combine(file_a, file_b)
         self.assertEqual(status, 1)
         self.assertIn("share seeds [2]", err)
+        self.assertFalse(os.path.exists(out))
+
+    def test_a_part_whose_runs_are_not_its_seeds_is_refused(self):
+        file_a, a = self.part("a.json", 1)
+        a["seed_list"] = [3, 4, 5]  # three seeds named, two runs held
+        file_b = os.path.join(self.dir, "b.json")
+        with open(file_b, "w") as f:
+            json.dump(a, f)
+        status, err, out = self.combine(file_a, file_b)
+        self.assertEqual(status, 1)
+        self.assertIn("names 3 seeds but holds 2 and 2 runs", err)
+        self.assertFalse(os.path.exists(out))
+
+    def test_run_options_with_combine_are_refused(self):
+        file_a, _ = self.part("a.json", 1)
+        out = os.path.join(self.dir, "combined.json")
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            status = stepper_check.main(["--combine", file_a, "--seeds", "8", "--out", out])
+        self.assertEqual(status, 1)
+        self.assertIn("--combine runs nothing, so --seeds would not apply", err.getvalue())
         self.assertFalse(os.path.exists(out))
 
     def test_parts_that_count_from_another_time_are_refused(self):
