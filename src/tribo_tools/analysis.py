@@ -186,12 +186,14 @@ def collision_figures(a, data, start, n_beads, tau, steady_from=0.0):
     rates = {}
     for kind in CONTACT_TYPES:
         count = float(sum(sign * s[kind + ".count"][k] for k, sign in terms))
-        entry = {"collisions": int(round(count)), "rate": {"value": count / covered if covered > 0 else None, "unit": "1/s"}}
+        entry = {"collisions": int(round(count)),
+                 "rate": {"value": count / covered if covered > 0 else None, "unit": "1/s"}}
         if count > 0:
             for field, unit, key in (("mean_impact_speed", "m/s", "mean_impact_speed"),
                                      ("charge_transferred", "C", "charge_transferred_per_collision"),
                                      ("charge_relaxed", "C", "charge_relaxed_per_collision")):
-                weighted = sum(sign * s[kind + "." + field][k] * s[kind + ".count"][k] for k, sign in terms) / count
+                weighted = sum(sign * s[kind + "." + field][k] * s[kind + ".count"][k]
+                               for k, sign in terms) / count
                 entry[key] = {"value": float(weighted), "unit": unit}
         rates[kind] = count / covered if covered > 0 else 0.0
         out[kind] = entry

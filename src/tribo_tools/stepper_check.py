@@ -4,13 +4,13 @@ setting change the bed beyond the spread between seeds?). For each bed, independ
 paths with tribo_run, full physics, and the tools' own analysis reads each bag: the time-averaged mean and
 95th-percentile bead heights, the bead-bead and bead-plate collision rates N_pp and N_pw, the side-wall rate,
 K_pw = N_pw/(N_pp + N_pw) and the specific charge Q(t) at 2, 5 and 10 s. The rates and heights are those of
-the shaken bed from --steady-from (2 s) on: a settled bed is a layer of beads at rest at one height, and its
-first second of shaking is all of them bouncing in step until that breaks up, which rounding sets (the fixed
-path itself, its settled heights moved by 1e-12 m, changes that second's plate rate and heights by 1–3% at
-5–12σ; docs/physics.md). Q(t) counts from the start. Each figure's two means must agree within 2σ of their
-difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON
-file; exit 1 if a figure disagrees. --first-seed and --combine run a long check in parts (on one machine
-or several) and compare the parts' runs as one.
+the shaken bed from --steady-from (2 s) on: a settled 1 g bed is one layer of beads at rest at one height,
+and its first second of shaking is all of them bouncing in step until that breaks up, which rounding sets
+(the fixed path itself, its settled heights moved by 1e-15 m, changes that second's plate rate by 1–4% at
+6–8σ; docs/physics.md). Q(t) counts from the start. Each figure's two means must agree within 2σ of their
+difference (σ from the spread between seeds). Prints a table (markdown) and writes a JSON file; exit 1 if a
+figure disagrees. --first-seed and --combine run a long check in parts (on one machine or several) and
+compare the parts' runs as one.
 """
 import argparse
 import json
@@ -112,9 +112,9 @@ def report_lines(first, second, per_bed):
 
 
 def combined(files):
-    """The runs of several reports of the same check (the same beds, paths and duration, distinct seeds), as
-    (first, second, per_bed, seed_list, duration, steady_from), the parts' runs and seeds in the order given: a long check
-    run in parts, on one machine or on several."""
+    """The runs of several reports of the same check (the same beds, paths, duration and window, distinct
+    seeds), as (first, second, per_bed, seed_list, duration, steady_from), the parts' runs and seeds in the
+    order given: a long check run in parts, on one machine or on several."""
     parts = []
     for name in files:
         try:
