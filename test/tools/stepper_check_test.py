@@ -97,27 +97,29 @@ class PartsTest(WorkDirTest):
             self.assertEqual(entry["first_values"], parts[0]["first_values"] + parts[1]["first_values"])
             self.assertEqual(entry["second_values"], parts[0]["second_values"] + parts[1]["second_values"])
 
-    def test_parts_that_share_a_seed_are_refused(self):
+    def refused_beside(self, **changes):
+        """Part a (seeds 1–2) and a copy of it with `changes`, combined: refused, nothing written; the message."""
         file_a, a = self.part("a.json", 1)
-        a["seed_list"] = [2, 3]  # the same runs, said to be seeds 2 and 3: seed 2 twice
+        a.update(changes)
         file_b = os.path.join(self.dir, "b.json")
         with open(file_b, "w") as f:
             json.dump(a, f)
         status, err, out = self.combine(file_a, file_b)
         self.assertEqual(status, 1)
-        self.assertIn("share seeds [2]", err)
         self.assertFalse(os.path.exists(out))
+        return err
+
+    def test_parts_that_share_a_seed_are_refused(self):
+        # the same runs, said to be seeds 2 and 3: seed 2 twice
+        self.assertIn("share seeds [2]", self.refused_beside(seed_list=[2, 3]))
 
     def test_a_part_whose_runs_are_not_its_seeds_is_refused(self):
-        file_a, a = self.part("a.json", 1)
-        a["seed_list"] = [3, 4, 5]  # three seeds named, two runs held
-        file_b = os.path.join(self.dir, "b.json")
-        with open(file_b, "w") as f:
-            json.dump(a, f)
-        status, err, out = self.combine(file_a, file_b)
-        self.assertEqual(status, 1)
-        self.assertIn("names 3 seeds but holds 2 and 2 runs", err)
-        self.assertFalse(os.path.exists(out))
+        # three seeds named, two runs held
+        self.assertIn("names 3 seeds but holds 2 and 2 runs", self.refused_beside(seed_list=[3, 4, 5]))
+
+    def test_parts_that_count_from_another_time_are_refused(self):
+        err = self.refused_beside(seed_list=[3, 4], steady_from_s=0.25)
+        self.assertIn("counts rates and heights from 0.25 s", err)
 
     def test_run_options_with_combine_are_refused(self):
         file_a, _ = self.part("a.json", 1)
@@ -127,17 +129,6 @@ class PartsTest(WorkDirTest):
             status = stepper_check.main(["--combine", file_a, "--seeds", "8", "--out", out])
         self.assertEqual(status, 1)
         self.assertIn("--combine runs nothing, so --seeds would not apply", err.getvalue())
-        self.assertFalse(os.path.exists(out))
-
-    def test_parts_that_count_from_another_time_are_refused(self):
-        file_a, a = self.part("a.json", 1)
-        a["seed_list"], a["steady_from_s"] = [3, 4], 0.25
-        file_b = os.path.join(self.dir, "b.json")
-        with open(file_b, "w") as f:
-            json.dump(a, f)
-        status, err, out = self.combine(file_a, file_b)
-        self.assertEqual(status, 1)
-        self.assertIn("counts rates and heights from 0.25 s", err)
         self.assertFalse(os.path.exists(out))
 
 
