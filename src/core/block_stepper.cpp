@@ -13,9 +13,9 @@
 // the field solver adds to with the moved charge (no pass over the flights). A re-basing changes the
 // field's slope: then every flight restarts from its state under the new field. So every bead steps with
 // the field the fixed path would give it. At the interval's end every bead is brought to that step and the
-// forces of all of them are computed as the fixed path would. The interval also ends once the active beads have left the field's
-// extrapolation by its motion tolerance, where the fixed path would sum the field anew (docs/model.md
-// §4's bound), unless a few of them can be re-based in the field there (field_rebase_beads).
+// forces of all of them are computed as the fixed path would. The interval also ends once the active beads
+// have left the field's extrapolation by its motion tolerance, where the fixed path would sum the field anew
+// (docs/model.md §4's bound), unless a few of them can be re-based in the field there (field_rebase_beads).
 //
 // "Could touch" is decided from bounds over the interval of τ seconds: a bead moves at most
 // reach = margin × (|v| τ + |a| τ²/2) + 2 µm from where it starts; the plate, side wall and lid move with the
@@ -300,6 +300,18 @@ void DemSystem::restart_flights() {
   ++p.flight_restarts;
 }
 
+namespace {
+
+// A flying bead's field `steps` steps into its flight, the one it steps with: its field at the flight's start
+// moved on by the slope, and the moved charges' (m0)
+inline void flight_field(const FlightPlan& p, std::size_t i, double steps, double& ex, double& ey, double& ez) {
+  ex = p.ex0[i] + steps * p.field_slope_x[i] + p.m0x[i];
+  ey = p.ey0[i] + steps * p.field_slope_y[i] + p.m0y[i];
+  ez = p.ez0[i] + steps * p.field_slope_z[i] + p.m0z[i];
+}
+
+}  // namespace
+
 void DemSystem::end_flights_before_forces() {
   sync_view();
   plan_.valid = false;
@@ -327,9 +339,7 @@ void DemSystem::flying_forces_to_now() {
     b.fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * p.m0x[i]);
     b.fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * p.m0y[i]);
     b.fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * p.m0z[i]);
-    field_.ex[i] = p.ex0[i] + steps * p.field_slope_x[i] + p.m0x[i];
-    field_.ey[i] = p.ey0[i] + steps * p.field_slope_y[i] + p.m0y[i];
-    field_.ez[i] = p.ez0[i] + steps * p.field_slope_z[i] + p.m0z[i];
+    flight_field(p, i, steps, field_.ex[i], field_.ey[i], field_.ez[i]);
   }
 }
 
@@ -685,9 +695,7 @@ void DemSystem::stepping_field(std::vector<double>& ex, std::vector<double>& ey,
   const double steps = double(steps_ - plan_.flights_start);
   for (std::size_t i = 0; i < ex.size(); ++i) {
     if (plan_.active[i]) continue;
-    ex[i] = plan_.ex0[i] + steps * plan_.field_slope_x[i] + plan_.m0x[i];
-    ey[i] = plan_.ey0[i] + steps * plan_.field_slope_y[i] + plan_.m0y[i];
-    ez[i] = plan_.ez0[i] + steps * plan_.field_slope_z[i] + plan_.m0z[i];
+    flight_field(plan_, i, steps, ex[i], ey[i], ez[i]);
   }
 }
 
