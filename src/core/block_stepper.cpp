@@ -319,7 +319,7 @@ void DemSystem::end_flights_before_forces() {
 
 void DemSystem::end_flights() {
   sync_view();
-  if (plan_.valid && !plan_.dense && charging_) flying_forces_to_now();
+  flying_forces_to_now();
   plan_.valid = false;
 }
 
@@ -328,19 +328,27 @@ void DemSystem::end_flights() {
 // its flight's start. Its acceleration is now a0 + j τ + (q/m) m0 (the closed form's), its field
 // E0 + n s + m0 (stepping_field's): both written back, as the plan's end would have computed them.
 void DemSystem::flying_forces_to_now() {
-  FlightPlan& p = plan_;
   Beads& b = beads_;
+  if (!flying_forces_of_now(b.fx, b.fy, b.fz)) return;
+  const double steps = double(steps_ - plan_.flights_start);
+  for (std::size_t i = 0; i < b.size(); ++i)
+    if (plan_.flying[i] != 0) flight_field(plan_, i, steps, field_.ex[i], field_.ey[i], field_.ez[i]);
+}
+
+bool DemSystem::flying_forces_of_now(std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& fz) const {
+  const FlightPlan& p = plan_;
+  const Beads& b = beads_;
   const std::size_t n = b.size();
-  if (p.ex0.size() != n || p.m0x.size() != n) return;
-  const double steps = double(steps_ - p.flights_start), tau = steps * dt_;
+  if (!p.valid || p.dense || !charging_ || p.ex0.size() != n || p.m0x.size() != n) return false;
+  const double tau = double(steps_ - p.flights_start) * dt_;
   for (std::size_t i = 0; i < n; ++i) {
     if (p.flying[i] == 0) continue;
     const double k = p.q_over_m[i];
-    b.fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * p.m0x[i]);
-    b.fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * p.m0y[i]);
-    b.fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * p.m0z[i]);
-    flight_field(p, i, steps, field_.ex[i], field_.ey[i], field_.ez[i]);
+    fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * p.m0x[i]);
+    fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * p.m0y[i]);
+    fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * p.m0z[i]);
   }
+  return true;
 }
 
 void DemSystem::begin_flights() {

@@ -184,8 +184,9 @@ class DemSystem {
 
   // The full state (time, beads, charges, wall accounts, collision counters, contact history, drives)
   // as text, and back: a run restored from it continues as the saved one would have, bit for bit with
-  // mechanics only; with charging the production field restarts its extrapolation (within its error
-  // bound of the uninterrupted run). restore() throws std::runtime_error on a malformed checkpoint.
+  // mechanics only (on the block stepper, when saved between plans: !mid_plan()); with charging the
+  // production field restarts its extrapolation (within its error bound of the uninterrupted run).
+  // restore() throws std::runtime_error on a malformed checkpoint.
   void save(std::ostream& out) const;
   void restore(std::istream& in);
 
@@ -196,6 +197,9 @@ class DemSystem {
   const DeepestContact& deepest_contact() const { return deepest_; }
   // The block stepper's plan and statistics (share of bead-steps on the fine level, plans made).
   bool block_stepping() const { return block_steps_ > 0; }
+  // A block-stepper plan is under way (at most block_steps steps from its start): a save now resumes to
+  // rounding, the restored run planning afresh from here; a save between plans resumes bit for bit.
+  bool mid_plan() const { return block_steps_ > 0 && plan_.valid; }
   const FlightPlan& flight_plan() const { return plan_; }
   // The field E each bead steps with at the current step, V/m (charging on): the field solver's on the
   // fixed path and for the block stepper's active beads; a flying bead's, the one its flight follows (the
@@ -217,6 +221,9 @@ class DemSystem {
   void end_flights();      // every bead to the current step with its forces and field, the plan ended
   void end_flights_before_forces();  // every bead to the current step, the plan ended: all forces follow
   void flying_forces_to_now();       // the flying beads' forces and field entries of the current step
+  // the flying beads' forces of the current step into fx, fy, fz (N; the others' entries left as they are),
+  // when they differ from their flights' start (a plan under way, charging): false, and nothing written, if not
+  bool flying_forces_of_now(std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& fz) const;
   void sync_view() const;  // the flying beads' entries in Beads to the current step
   void restart_flights();  // every flight from its state now, under the field solver's field now
   // the flights from now follow the field's slope as it is (its count of changes other than moved charges)

@@ -61,7 +61,7 @@ std::vector<double> take(std::istream& in, const char* name, std::size_t expecte
 }  // namespace
 
 void DemSystem::save(std::ostream& out) const {
-  sync_view();  // (a save at the end of a flight interval, as every 10 s of sim time is, resumes bit for bit)
+  sync_view();  // (a save between plans, !mid_plan(), resumes bit for bit)
   out << kMagic << '\n';
   const double header[3] = {time_, static_cast<double>(steps_), static_cast<double>(beads_.size())};
   put(out, "time_steps_beads", header, 3);
@@ -70,8 +70,11 @@ void DemSystem::save(std::ostream& out) const {
   put(out, "vx", b.vx); put(out, "vy", b.vy); put(out, "vz", b.vz);
   put(out, "wx", b.wx); put(out, "wy", b.wy); put(out, "wz", b.wz);
   put(out, "radius", b.radius); put(out, "charge", b.charge);
-  // the forces of the last step (velocity Verlet's next half-kick uses them)
-  put(out, "fx", b.fx); put(out, "fy", b.fy); put(out, "fz", b.fz);
+  // the forces of the last step (velocity Verlet's next half-kick uses them); a flying bead's are those
+  // of now, not its flight's start, for the restored run's first plan to start from
+  std::vector<double> fx = b.fx, fy = b.fy, fz = b.fz;
+  flying_forces_of_now(fx, fy, fz);
+  put(out, "fx", fx); put(out, "fy", fy); put(out, "fz", fz);
   put(out, "tx", b.tx); put(out, "ty", b.ty); put(out, "tz", b.tz);
   put(out, "built_x", neighbours_.built_x()); put(out, "built_y", neighbours_.built_y());
   put(out, "built_z", neighbours_.built_z());

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/step_guard.h"
 #include "rig_fixture.h"
@@ -430,6 +432,31 @@ TEST(BlockStepperTest, APlanEndedEarlyLeavesEachFlyingBeadItsForceOfNow) {
   EXPECT_GT(stale, 1e3 * 1e-14 * weight) << "the field moved on since the flights began (else the test shows nothing)";
   EXPECT_LE(worst, 1e-14 * weight) << "N: a flying bead's force and field against those of now";
   RecordProperty("stale_force_N", std::to_string(stale));
+}
+
+TEST(BlockStepperTest, ACheckpointSavedMidPlanHoldsEachFlyingBeadsForceOfNow) {
+  // a save while a plan is under way (the simulator's ~save_checkpoint, a shut-down node): the restored run
+  // plans afresh from the saved forces, so a flying bead's must be those of now, as the plan's end would
+  // have them, not its flight's start's. The 8 g bed shaken and charging, block stepper.
+  RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  DemSystem s(c);
+  build_settled_bed(s, c);
+  s.run(50000);
+  int tries = 0;
+  while (!(s.mid_plan() && !s.flight_plan().dense && s.step_count() >= s.flight_plan().flights_start + 3) &&
+         tries++ < 1000)
+    s.step();
+  ASSERT_TRUE(s.mid_plan()) << "no plan three steps into its flights";
+  std::stringstream checkpoint;
+  s.save(checkpoint);
+  const std::vector<double> start_fx = std::as_const(s).beads().fx;  // (its flights' start: the const view)
+  DemSystem restored(c);
+  restored.restore(checkpoint);
+  const Beads& now = s.beads();  // the mutable view ends the plan: each flying bead's force of now
+  EXPECT_EQ(restored.beads().fx, now.fx);
+  EXPECT_EQ(restored.beads().fy, now.fy);
+  EXPECT_EQ(restored.beads().fz, now.fz);
+  EXPECT_NE(start_fx, now.fx) << "the field moved on since the flights began (else the test shows nothing)";
 }
 
 TEST(BlockStepperTest, TheGuardsFindANanInAFlyingBead) {
