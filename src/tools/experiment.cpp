@@ -130,8 +130,12 @@ RunResult run_experiment(const RunOptions& options) {
   if (!resuming) write_outputs(0);
   GuardedStepper stepper(system, options.limits);  // stops the run at a NaN, an escape, a deep overlap
   std::uint64_t step = progress.step;
+  // A checkpoint falls between the block stepper's plans (at most block_steps steps after it is due), so
+  // that the run resumed from it is the uninterrupted one bit for bit; an interrupted run, too, steps to
+  // its plan's end before it stops.
+  bool checkpoint_due = false;
   for (; step < total; ++step) {
-    if (options.stop && options.stop->load(std::memory_order_relaxed)) {
+    if (options.stop && options.stop->load(std::memory_order_relaxed) && !(every_checkpoint && system.mid_plan())) {
       result.interrupted = true;
       if (every_checkpoint) save_checkpoint(step);  // the state whose outputs are all in the bag
       break;
@@ -164,7 +168,11 @@ RunResult run_experiment(const RunOptions& options) {
       sum.max += h.max;
       ++samples;
     }
-    if (every_checkpoint && (step + 1) % every_checkpoint == 0 && step + 1 < total) save_checkpoint(step + 1);
+    checkpoint_due = checkpoint_due || (every_checkpoint && (step + 1) % every_checkpoint == 0);
+    if (checkpoint_due && !system.mid_plan() && step + 1 < total) {
+      save_checkpoint(step + 1);
+      checkpoint_due = false;
+    }
     if (options.progress && (step & 1023) == 0 && seconds_since(last_progress) >= 2.0) {
       last_progress = Clock::now();
       const double wall = seconds_since(start), t = system.time();

@@ -45,6 +45,7 @@ const char* kUsage =
     "  --quiet           no progress lines\n"
     "  --checkpoint-every S  a checkpoint of the run every S s of sim time (default 10; 0: none), to\n"
     "                    DIR/checkpoint (the one before kept as checkpoint.previous), and at Ctrl-C/SIGTERM\n"
+    "                    (block stepper: at the end of the plan under way, at most integration.block_steps steps on)\n"
     "  --resume FILE     go on from a checkpoint to the run's configured duration, into the next bag\n"
     "                    (DIR/run_2.bag, ...; the configuration is the checkpoint's, so no --config/--set)\n"
     "  --help-config     every configuration key: type, default, unit, allowed values, meaning\n"

@@ -303,6 +303,39 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
   }
 }
 
+TEST(RunnerTest, ABlockSteppedRunResumesBitForBitFromItsCheckpointAndFromCtrlC) {
+  // the block stepper's checkpoints fall between its plans (100 001 steps are no whole number of its
+  // 64-step plans), and Ctrl-C lets the plan under way end before the run stops: resumed from either, the
+  // mechanics end bit for bit where the uninterrupted run ends
+  const std::string dir = temp_dir("block_resume");
+  const std::string run_args = "--duration 10 --seed 4 --set charging.enabled=false --set bed.settle_time_max=0.2 "
+                               "--set integration.stepper=block --checkpoint-every 0.100001 --quiet";
+  ASSERT_EQ(run(run_args + " --out " + dir + "/whole"), 0);
+  const std::string whole = last_states(dir + "/whole/run.bag");
+  ASSERT_FALSE(whole.empty());
+  // the last periodic checkpoint (near 9.9 s), resumed in a copy of the run's directory
+  ASSERT_EQ(std::system(("cp -r '" + dir + "/whole' '" + dir + "/periodic'").c_str()), 0);
+  ASSERT_EQ(run("--resume " + dir + "/periodic/checkpoint --quiet"), 0);
+  EXPECT_EQ(last_states(dir + "/periodic/run_2.bag"), whole) << "resumed from a periodic checkpoint";
+
+  const std::string out = dir + "/stopped";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", (std::string("exec ") + TRIBO_RUN_BIN + " " + run_args + " --out " + out).c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 6000 && slurp(out + "/run.bag").size() < 2000000; ++i) usleep(10000);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << "the run ended before Ctrl-C came";
+  ASSERT_EQ(run("--resume " + out + "/checkpoint --quiet"), 0);
+  EXPECT_EQ(last_states(out + "/run_2.bag"), whole) << "resumed from Ctrl-C's checkpoint";
+}
+
 // tribo_snapshot (issue 5): a PNG from a bag at a time, a series, and clear errors.
 TEST(SnapshotToolTest, RendersABagAtATimeAndASeries) {
   const std::string dir = temp_dir("snapshot");
