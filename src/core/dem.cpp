@@ -196,7 +196,9 @@ void DemSystem::add_pair_force(int i, int j, const Contact& contact, const Conta
   const double nx = contact.nx, ny = contact.ny, nz = contact.nz;
   const double cx = ny * f.tangential_z - nz * f.tangential_y, cy = nz * f.tangential_x - nx * f.tangential_z,
                cz = nx * f.tangential_y - ny * f.tangential_x;
-  const double ri = b.radius[i], rj = b.radius[j];
+  // the lever arm is the distance to the contact point, R − δ/2 (LAMMPS's pair granular; the sliding
+  // velocity takes R ω)
+  const double ri = b.radius[i] - 0.5 * contact.overlap, rj = b.radius[j] - 0.5 * contact.overlap;
   b.tx[i] += ri * cx; b.ty[i] += ri * cy; b.tz[i] += ri * cz;
   b.tx[j] += rj * cx; b.ty[j] += rj * cy; b.tz[j] += rj * cz;
 }

@@ -296,6 +296,46 @@ TEST(FrictionTest, SlidingBeadDeceleratesAtMuGThenRollsAtFiveSeventhsSpeed) {
   EXPECT_NEAR(s.beads().vx[0], s.beads().wy[0] * r, 0.02 * s.beads().vx[0]) << "v = ω R when rolling";
 }
 
+TEST(TorqueTest, APairContactTurnsEachBeadAboutItsCentreFromTheContactPoint) {
+  // the torque on each bead of a pair is the moment of its contact force about its centre, applied at the
+  // contact point x_i + (R_i − δ/2) n̂ (LAMMPS's pair granular): T_i = (R_i − δ/2) n̂ × F_i, at every
+  // step of an oblique, spinning impact of unequal beads (zero gravity, no walls near)
+  RigConfig c = quiet_rig();
+  c.gravity = 0;
+  DemSystem s(c);
+  const double ri = 1e-3, rj = 0.7e-3, gap = 1e-7;
+  s.add_bead(0, 0, 0.01, ri);
+  s.add_bead((ri + rj + gap) * 0.5, 0, 0.01 + (ri + rj + gap) * std::sqrt(0.75), rj);
+  s.beads().vz[0] = 0.2;
+  s.beads().vx[1] = 0.1;
+  s.beads().vz[1] = -0.2;
+  s.beads().wy[0] = 150;
+  int checked = 0;
+  double worst = 0, largest = 0;  // N m
+  for (int k = 0; k < 200; ++k) {
+    s.step();
+    const Beads& b = s.beads();
+    const double dx = b.x[1] - b.x[0], dy = b.y[1] - b.y[0], dz = b.z[1] - b.z[0];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz), overlap = b.radius[0] + b.radius[1] - d;
+    if (overlap <= 0) continue;
+    const double n[3] = {dx / d, dy / d, dz / d};
+    for (int i = 0; i < 2; ++i) {
+      const double arm = b.radius[i] - overlap / 2, sign = i == 0 ? 1 : -1;  // n̂ points from 0 toward 1
+      const double f[3] = {b.fx[i], b.fy[i], b.fz[i]}, t[3] = {b.tx[i], b.ty[i], b.tz[i]};
+      for (int a = 0; a < 3; ++a) {
+        const int p = (a + 1) % 3, q = (a + 2) % 3;
+        const double expected = sign * arm * (n[p] * f[q] - n[q] * f[p]);
+        worst = std::max(worst, std::fabs(t[a] - expected));
+        largest = std::max(largest, std::fabs(expected));
+      }
+    }
+    ++checked;
+  }
+  ASSERT_GT(checked, 5) << "steps in contact";
+  ASSERT_GT(largest, 0.0) << "a tangential force (else the test shows nothing)";
+  EXPECT_LE(worst, 1e-9 * largest) << "N m: the torques against the moments from the contact point";
+}
+
 TEST(DropTest, BeadReboundsToRestitutionSquaredTimesHeight) {
   RigConfig c = quiet_rig();
   const double r = c.bead_radius(), h = 0.01;
