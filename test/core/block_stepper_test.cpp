@@ -393,6 +393,20 @@ TEST(BlockStepperTest, AFlyingBeadTakesEachMovedChargeFromItsStepOn) {
   RecordProperty("with_a_moved_charge", std::to_string(with_moved_charge));
 }
 
+// A plan under way, three steps or more into its flights (not a dense plan)
+bool in_flight(const DemSystem& s) {
+  const FlightPlan& p = s.flight_plan();
+  return s.mid_plan() && !p.dense && s.step_count() >= p.flights_start + 3;
+}
+
+// The bed of `c`, settled and shaken 50 ms, then stepped until a plan is in flight (at most 1000
+// steps more)
+void shake_into_a_flight(DemSystem& s, const RigConfig& c) {
+  build_settled_bed(s, c);
+  s.run(50000);
+  for (int tries = 0; tries < 1000 && !in_flight(s); ++tries) s.step();
+}
+
 TEST(BlockStepperTest, APlanEndedEarlyLeavesEachFlyingBeadItsForceOfNow) {
   // A plan ended before its end (the mutable view, a new drive, a change of settings) starts the next one
   // from the beads' forces and field as they stand: a flying bead's must be those of now, q E_n and
@@ -401,15 +415,8 @@ TEST(BlockStepperTest, APlanEndedEarlyLeavesEachFlyingBeadItsForceOfNow) {
   // stepper; the plan ended at its third step or later.
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
   DemSystem s(c);
-  build_settled_bed(s, c);
-  s.run(50000);
-  const auto in_flight = [&] {
-    const FlightPlan& p = s.flight_plan();
-    return p.valid && !p.dense && s.step_count() >= p.flights_start + 3;
-  };
-  int tries = 0;
-  while (!in_flight() && tries++ < 1000) s.step();
-  ASSERT_TRUE(in_flight()) << "no plan three steps into its flights";
+  shake_into_a_flight(s, c);
+  ASSERT_TRUE(in_flight(s)) << "no plan three steps into its flights";
   std::vector<double> ex, ey, ez;
   s.stepping_field(ex, ey, ez);
   const std::vector<double> flying = s.flight_plan().flying;
@@ -440,13 +447,8 @@ TEST(BlockStepperTest, ACheckpointSavedMidPlanHoldsEachFlyingBeadsForceOfNow) {
   // have them, not its flight's start's. The 8 g bed shaken and charging, block stepper.
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
   DemSystem s(c);
-  build_settled_bed(s, c);
-  s.run(50000);
-  int tries = 0;
-  while (!(s.mid_plan() && !s.flight_plan().dense && s.step_count() >= s.flight_plan().flights_start + 3) &&
-         tries++ < 1000)
-    s.step();
-  ASSERT_TRUE(s.mid_plan()) << "no plan three steps into its flights";
+  shake_into_a_flight(s, c);
+  ASSERT_TRUE(in_flight(s)) << "no plan three steps into its flights";
   std::stringstream checkpoint;
   s.save(checkpoint);
   const std::vector<double> start_fx = std::as_const(s).beads().fx;  // (its flights' start: the const view)
