@@ -239,6 +239,18 @@ std::string last_states(const std::string& bag_path) {
   return bytes;
 }
 
+// tribo_run with `args` (a shell's words) started in the background, as the process itself (exec), so that
+// a signal to the returned pid reaches it; -1 if it cannot be started
+pid_t start_run(const std::string& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", (std::string("exec ") + TRIBO_RUN_BIN + " " + args).c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
 TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) {
   // kill -9 at seeded random moments, then resume from the last whole checkpoint (or start again when
   // the kill came before the first): mechanics end bit for bit where the uninterrupted run ends
@@ -257,13 +269,8 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
                                                                                         : "";
     const std::string args = checkpoint.empty() ? run_args + " --out " + out : "--resume " + checkpoint + " --quiet";
     resumes += !checkpoint.empty();
-    const pid_t pid = fork();
+    const pid_t pid = start_run(args + " >/dev/null 2>&1");
     ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      execl("/bin/sh", "sh", "-c", (std::string("exec ") + TRIBO_RUN_BIN + " " + args + " >/dev/null 2>&1").c_str(),
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
     // a random moment: from 0.1 to 1.2 s of wall time (settling, vibrating, writing a checkpoint); the
     // last kill, if none has yet come after a checkpoint, 0–0.3 s after the first one is written (on a
     // slow or loaded machine 1.2 s may not reach it)
@@ -319,13 +326,8 @@ TEST(RunnerTest, ABlockSteppedRunResumesBitForBitFromItsCheckpointAndFromCtrlC) 
   EXPECT_EQ(last_states(dir + "/periodic/run_2.bag"), whole) << "resumed from a periodic checkpoint";
 
   const std::string out = dir + "/stopped";
-  const pid_t pid = fork();
+  const pid_t pid = start_run(run_args + " --out " + out);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", (std::string("exec ") + TRIBO_RUN_BIN + " " + run_args + " --out " + out).c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
   for (int i = 0; i < 6000 && slurp(out + "/run.bag").size() < 2000000; ++i) usleep(10000);
   kill(pid, SIGINT);
   int status = 0;
