@@ -204,7 +204,7 @@ class Simulator {
     publish_tf();
     const std::uint64_t checkpoint_steps =
         checkpoint_every_ > 0 ? std::max<std::uint64_t>(1, std::llround(checkpoint_every_ / config_.time_step)) : 0;
-    bool checkpoint_due = false;
+    CheckpointClock checkpoint_clock(checkpoint_steps);
     while (ros::ok() && step_ < total) {
       if (!stepper_ || guarded_ != system_.get()) {  // a new system after ~reset: guard that one
         stepper_ = std::make_unique<GuardedStepper>(*system_, StepLimits());
@@ -213,12 +213,7 @@ class Simulator {
       const std::optional<StepFault> fault = stepper_->step();
       ++step_;
       if (fault) return stop_on_fault(*fault);
-      // (between the block stepper's plans, at most block_steps steps after it is due: it resumes bit for bit)
-      checkpoint_due = checkpoint_due || (checkpoint_steps && step_ % checkpoint_steps == 0);
-      if (checkpoint_due && !system_->mid_plan()) {
-        save_periodic_checkpoint();
-        checkpoint_due = false;
-      }
+      if (checkpoint_clock.save_now(step_, system_->mid_plan())) save_periodic_checkpoint();
       outputs_->emit(step_, *system_, sink_);
       if (sink_.take_cloud()) {
         to_cloud(std::as_const(*system_).beads(), system_->time(), cloud_);  // (the const view: a look ends no flight)

@@ -130,10 +130,10 @@ RunResult run_experiment(const RunOptions& options) {
   if (!resuming) write_outputs(0);
   GuardedStepper stepper(system, options.limits);  // stops the run at a NaN, an escape, a deep overlap
   std::uint64_t step = progress.step;
-  // A checkpoint falls between the block stepper's plans (at most block_steps steps after it is due), so
-  // that the run resumed from it is the uninterrupted one bit for bit; an interrupted run, too, steps to
-  // its plan's end before it stops.
-  bool checkpoint_due = false;
+  // The periodic checkpoints fall between the block stepper's plans (CheckpointClock), and an interrupted
+  // run steps to its plan's end before it stops: the runs resumed from either are the uninterrupted one
+  // bit for bit.
+  CheckpointClock checkpoint_clock(every_checkpoint);
   for (; step < total; ++step) {
     if (options.stop && options.stop->load(std::memory_order_relaxed) && !(every_checkpoint && system.mid_plan())) {
       result.interrupted = true;
@@ -168,11 +168,7 @@ RunResult run_experiment(const RunOptions& options) {
       sum.max += h.max;
       ++samples;
     }
-    checkpoint_due = checkpoint_due || (every_checkpoint && (step + 1) % every_checkpoint == 0);
-    if (checkpoint_due && !system.mid_plan() && step + 1 < total) {
-      save_checkpoint(step + 1);
-      checkpoint_due = false;
-    }
+    if (checkpoint_clock.save_now(step + 1, system.mid_plan()) && step + 1 < total) save_checkpoint(step + 1);
     if (options.progress && (step & 1023) == 0 && seconds_since(last_progress) >= 2.0) {
       last_progress = Clock::now();
       const double wall = seconds_since(start), t = system.time();

@@ -3,8 +3,10 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "core/bed.h"
+#include "core/checkpoint_file.h"
 #include "core/dem.h"
 #include "rig_fixture.h"
 
@@ -141,6 +143,21 @@ TEST(CheckpointTest, TruncatedOrForeignFileIsRefusedWithItsReason) {
   }
   std::stringstream foreign("bed: 1\n");
   EXPECT_THROW(a.restore(foreign), std::runtime_error);
+}
+
+TEST(CheckpointTest, ACheckpointDueInsideAPlanIsWrittenAtThePlansEnd) {
+  // every 4 steps; the block stepper's plans under way after steps 3–6 and 11–13: the one due at 4 waits
+  // for step 7, the one at 8 is written at once, the one at 12 waits for 14; none is dropped or doubled
+  CheckpointClock clock(4);
+  std::vector<std::uint64_t> saved;
+  for (std::uint64_t step = 1; step <= 15; ++step) {
+    const bool mid_plan = (step >= 3 && step <= 6) || (step >= 11 && step <= 13);
+    if (clock.save_now(step, mid_plan)) saved.push_back(step);
+  }
+  EXPECT_EQ(saved, (std::vector<std::uint64_t>{7, 8, 14}));
+
+  CheckpointClock never(0);  // no periodic checkpoints
+  for (std::uint64_t step = 1; step <= 15; ++step) EXPECT_FALSE(never.save_now(step, false));
 }
 
 }  // namespace
