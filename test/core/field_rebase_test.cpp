@@ -54,27 +54,28 @@ void fly(Beads& b, FieldSolver& field, std::uint64_t& step) {
   field.update(b, ++step);
 }
 
-// A bed on its lines for 60 steps (a slope from the sums at 1 and 50); then bead 7 reverses (as at an
-// impact) if `bounce`, and gains `charge_gain` of its charge; the beads fly on to step 99, before the next
-// sum on the clock. The field's error against the direct sum at each step from 61 on, and the early
-// refreshes the bounce called for.
+// A bed on its lines for `before` steps (60: a slope from the sums at 1 and 50); then bead 7 reverses (as
+// at an impact) if `bounce`, and gains `charge_gain` of its charge; the beads fly on to step `last` (99:
+// before the next sum on the clock). The field's error against the direct sum at each step from
+// before + 1 on, and the early refreshes the bounce called for.
 constexpr int kBounced = 7;
 
 struct Flight {
-  std::vector<double> error;       // RMS relative, steps 61..99
+  int first = 61;                  // the first step of error
+  std::vector<double> error;       // RMS relative, steps first..last
   std::vector<double> own_error;   // bead 7's relative error of E
   int early = -1;                  // the step of the first early refresh (−1: none)
   std::uint64_t sums = 0, rebases = 0;
 };
 
-Flight fly_on(int rebase_beads, bool bounce, double charge_gain) {
+Flight fly_on(int rebase_beads, bool bounce, double charge_gain, std::uint64_t last = 99, int before = 60) {
   Beads b = flying_beads(200, 5);
   FieldSolver field;
   field.configure(rebasing_settings(rebase_beads));
   field.set_time_step(kStep);
   std::uint64_t step = 0;
   field.update(b, step);
-  for (int k = 0; k < 60; ++k) fly(b, field, step);
+  for (int k = 0; k < before; ++k) fly(b, field, step);
   if (bounce) {
     b.vx[kBounced] = -b.vx[kBounced];
     b.vz[kBounced] = -b.vz[kBounced] + 0.3;
@@ -82,8 +83,9 @@ Flight fly_on(int rebase_beads, bool bounce, double charge_gain) {
   b.charge[kBounced] *= 1 + charge_gain;  // the charge an impact moves
   const std::uint64_t sums_before = field.refreshes(), rebases_before = field.rebases();
   Flight f;
+  f.first = before + 1;
   std::vector<double> ex(b.size()), ey(b.size()), ez(b.size());
-  while (step < 99) {
+  while (step < last) {
     fly(b, field, step);
     if (f.early < 0 && (field.refreshes() > sums_before || field.rebases() > rebases_before)) f.early = int(step);
     direct_field(b, ex.data(), ey.data(), ez.data());
@@ -99,9 +101,10 @@ Flight fly_on(int rebase_beads, bool bounce, double charge_gain) {
   return f;
 }
 
+// the worst RMS relative error from `step` on
 double worst_from(const Flight& f, int step) {
   double worst = 0;
-  for (std::size_t k = std::size_t(step - 61); k < f.error.size(); ++k) worst = std::max(worst, f.error[k]);
+  for (std::size_t k = std::size_t(step - f.first); k < f.error.size(); ++k) worst = std::max(worst, f.error[k]);
   return worst;
 }
 
@@ -117,7 +120,7 @@ TEST(FieldRebaseTest, ABeadReBasedAfterAnImpactLeavesTheFieldAsIfItHadNotBounced
   EXPECT_EQ(rebased.sums, 0u);
   EXPECT_EQ(rebased.rebases, 1u);
   // at the re-basing the bead's own field is summed anew: exact but for rounding
-  const std::size_t at = std::size_t(rebased.early - 61);
+  const std::size_t at = std::size_t(rebased.early - rebased.first);
   EXPECT_LE(rebased.own_error[at], 1e-9);
   EXPECT_GT(rebased.own_error[at - 1], 1e-4);  // (the bounce had thrown it off by this much)
   // and from then on the field is as good as the lines' extrapolation for the beads that did not bounce:
@@ -129,6 +132,31 @@ TEST(FieldRebaseTest, ABeadReBasedAfterAnImpactLeavesTheFieldAsIfItHadNotBounced
   RecordProperty("rms_error_rebased", std::to_string(worst));
   RecordProperty("rms_error_without_the_bounce", std::to_string(baseline));
   RecordProperty("rms_error_summed", std::to_string(worst_from(summed, rebased.early)));
+}
+
+TEST(FieldRebaseTest, TheSumAfterAReBasingTakesTheBeadsNewLine) {
+  // bead 7 bounces at step 75 and is re-based (at ~89); then the all-pairs sum on the clock at step 101
+  // (the only one) gives the slope that carries the field to the next at 151. Bead 7 is on its new line
+  // there, and the misfit check holds it to that line; the slope must follow the line too, not the chord
+  // of its term from the sum at step 51 to now (half of it at the old velocity), or the field drifts off
+  // unseen. (Most of the error here is the other beads' 50-step extrapolation, as without the bounce.)
+  const Flight straight = fly_on(4, false, 0, 149, 75), rebased = fly_on(4, true, 0, 149, 75);
+  ASSERT_LT(rebased.early, 101);
+  EXPECT_EQ(straight.sums, 1u);
+  EXPECT_EQ(rebased.sums, 1u);
+  EXPECT_EQ(rebased.rebases, 1u);
+  const double worst = worst_from(rebased, 101), baseline = worst_from(straight, 101);
+  double own = 0, own_baseline = 0;  // bead 7's own field, whose row the bounce also moved
+  for (std::size_t k = std::size_t(101 - rebased.first); k < rebased.own_error.size(); ++k) {
+    own = std::max(own, rebased.own_error[k]);
+    own_baseline = std::max(own_baseline, straight.own_error[k]);
+  }
+  EXPECT_LE(worst, 1.05 * baseline);  // (with the chord: 1.09)
+  EXPECT_LE(own, 1.2 * own_baseline);  // (with the chord: 2.05)
+  RecordProperty("own_error_after_the_sum_rebased", std::to_string(own));
+  RecordProperty("own_error_after_the_sum_without_the_bounce", std::to_string(own_baseline));
+  RecordProperty("rms_error_after_the_sum_rebased", std::to_string(worst));
+  RecordProperty("rms_error_after_the_sum_without_the_bounce", std::to_string(baseline));
 }
 
 TEST(FieldRebaseTest, TheChargeAnImpactMovesRidesItsBead) {
