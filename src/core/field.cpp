@@ -170,7 +170,7 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
   // the chord of a re-based bead's bounce
   const bool patched = have_patch_ && !split_ && patch_x_.size() == n && far_.have_one && far_.base_x.size() == n &&
                        step > far_.last;
-  const double interval = double(step - far_.last);
+  const double interval = patched ? double(step - far_.last) : 0.0;  // steps since the last sum
   if (patched) patch_to(n, step);
   far_.begin(b, step);
   load_single(b);

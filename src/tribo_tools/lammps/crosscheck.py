@@ -48,8 +48,11 @@ JITTER = 0.01
 def lammps_heights(rig, world, beads, warm_s, sample_s, work, seed, peer_text):
     """Per dump frame of the sample, the mean and 95th-percentile bead height (m above the plate's mean
     position) in LAMMPS."""
+    # settled in the peer's cup, so that the data file's box holds it (the drive's phase left at 0: the bed
+    # settles on the plate at 0, where LAMMPS's plate starts)
     settled_bed(rig, beads, os.path.join(work, peer.bed_data_name(beads)),
-                ("--jitter", str(JITTER), "--set", f"bed.seed={seed}"))
+                ("--jitter", str(JITTER), "--set", f"bed.seed={seed}",
+                 "--set", f"box.inner_radius={world.cylinder_radius!r}"))
     with open(os.path.join(work, peer.REFERENCE_NAME), "w") as dst:
         dst.write(peer.keeping_data_velocities(peer_text))
     shutil.copy(peer.input_path(peer.HEIGHTS_NAME), work)
