@@ -20,6 +20,38 @@
 #include "core/step_guard.h"
 #include "tools/cli.h"
 
+namespace {
+
+// For TRIBO_FIELD_TRACE: the bead that contributes most to the RMS relative error, its relative error, its
+// |E| against the median |E| and its share of the mean square (one bead whose |E| nearly cancels, or all a
+// little off), to stderr after the instant's line.
+void trace_worst_bead(const std::vector<double>& held_x, const std::vector<double>& held_y,
+                      const std::vector<double>& held_z, const std::vector<double>& ex, const std::vector<double>& ey,
+                      const std::vector<double>& ez) {
+  const std::size_t n = ex.size();
+  if (n == 0) return;
+  std::vector<double> magnitude(n);
+  double worst = 0, total = 0;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e2 = ex[i] * ex[i] + ey[i] * ey[i] + ez[i] * ez[i];
+    const double dx = held_x[i] - ex[i], dy = held_y[i] - ey[i], dz = held_z[i] - ez[i];
+    const double relative2 = e2 > 0 ? (dx * dx + dy * dy + dz * dz) / e2 : 0.0;
+    magnitude[i] = std::sqrt(e2);
+    total += relative2;
+    if (relative2 > worst) {
+      worst = relative2;
+      at = i;
+    }
+  }
+  const double own = magnitude[at];
+  std::nth_element(magnitude.begin(), magnitude.begin() + n / 2, magnitude.end());
+  std::fprintf(stderr, "   worst bead %zu: relative %.3e, |E| %.3g of the median, %.2f of the mean square\n", at,
+               std::sqrt(worst), magnitude[n / 2] > 0 ? own / magnitude[n / 2] : 0.0, total > 0 ? worst / total : 0.0);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string rig_file = std::string(TRIBO_SOURCE_DIR) + "/config/rig.yaml";
   std::vector<tribo::Override> overrides;
@@ -230,8 +262,10 @@ int main(int argc, char** argv) {
       tribo::direct_field(before, ex.data(), ey.data(), ez.data());
       const tribo::FieldError error =
           tribo::field_error(held_x.data(), held_y.data(), held_z.data(), ex.data(), ey.data(), ez.data(), n);
-      if (std::getenv("TRIBO_FIELD_TRACE"))
-        std::fprintf(stderr, "t %.5f rms %.3e global %.3e\n", system.time(), error.rms_relative, error.global);
+      if (std::getenv("TRIBO_FIELD_TRACE")) {
+        std::fprintf(stderr, "t %.5f rms %.3e global %.3e", system.time(), error.rms_relative, error.global);
+        trace_worst_bead(held_x, held_y, held_z, ex, ey, ez);
+      }
       field_error = std::max(field_error, error.rms_relative);
       field_error_global = std::max(field_error_global, error.global);
     }
