@@ -23,7 +23,8 @@ void read_checkpoint(DemSystem& system, const std::string& path);
 // When a run's periodic checkpoint is written: every `every_steps` steps (0: never), and on the block
 // stepper, when one falls due inside a plan, at that plan's end (at most integration.block_steps later), so
 // that the run resumed from it is the uninterrupted one bit for bit (a save inside a plan restores to
-// rounding only). tribo_run and the simulator node ask it after every step.
+// rounding only). Two that fall due inside one plan (every_steps below block_steps) make one save. tribo_run
+// and the simulator node ask it after every step.
 class CheckpointClock {
  public:
   explicit CheckpointClock(std::uint64_t every_steps) : every_steps_(every_steps) {}

@@ -166,8 +166,8 @@ void FieldSolver::load_single(const Beads& b) {
 
 void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
   const std::size_t n = b.size();
-  // the re-based beads' patch at this step, if there is one: the slope below takes the patch's rate, not
-  // the chord of a re-based bead's bounce
+  // the patch at this step, if there is one (re-based beads, moved charges riding their beads): the slope
+  // below takes the patch's rate, not the chord of a re-based bead's bounce
   const bool patched = have_patch_ && !split_ && patch_x_.size() == n && far_.have_one && far_.base_x.size() == n &&
                        step > far_.last;
   const double interval = patched ? double(step - far_.last) : 0.0;  // steps since the last sum
@@ -211,8 +211,9 @@ void FieldSolver::refresh_all(const Beads& b, std::uint64_t step) {
     // The chord (fresh − base)/interval is the rate of the field as the lines model it, but a re-based bead
     // left its line within the interval: the chord of its term runs from its old line to where it is now,
     // while its new line (the one the misfit check now holds it to, and the next interval's) moves at the
-    // patch's rate. So its terms take that rate: slope + patch slope − patch/interval (the chord minus the
-    // patch's share of it plus the patch's rate), the rest of the chord unchanged.
+    // patch's rate. So the patch's terms (re-based beads, riding charges) take that rate: slope + patch
+    // slope − patch/interval (the chord minus the patch's share of it, plus the patch's rate), the rest of
+    // the chord unchanged.
     const double inv = 1.0 / interval;
     for (std::size_t i = 0; i < n; ++i) {
       far_.slope_x[i] += patch_slope_x_[i] - patch_x_[i] * inv;

@@ -130,9 +130,9 @@ RunResult run_experiment(const RunOptions& options) {
   if (!resuming) write_outputs(0);
   GuardedStepper stepper(system, options.limits);  // stops the run at a NaN, an escape, a deep overlap
   std::uint64_t step = progress.step;
-  // The periodic checkpoints fall between the block stepper's plans (CheckpointClock), and an interrupted
-  // run steps to its plan's end before it stops: the runs resumed from either are the uninterrupted one
-  // bit for bit.
+  // The periodic checkpoints fall between the block stepper's plans (CheckpointClock), and with checkpoints
+  // on an interrupted run steps to its plan's end before it stops: the runs resumed from either are the
+  // uninterrupted one bit for bit.
   CheckpointClock checkpoint_clock(every_checkpoint);
   for (; step < total; ++step) {
     if (options.stop && options.stop->load(std::memory_order_relaxed) && !(every_checkpoint && system.mid_plan())) {

@@ -22,14 +22,17 @@
 
 namespace {
 
-// For TRIBO_FIELD_TRACE: the bead that contributes most to the RMS relative error, its relative error, its
-// |E| against the median |E| and its share of the mean square (one bead whose |E| nearly cancels, or all a
-// little off), to stderr after the instant's line.
+// For TRIBO_FIELD_TRACE: the bead that contributes most to the RMS relative error of the held field against
+// the direct sum (ex, ey, ez), its relative error, its |E| against the median |E| and its share of the sum of
+// squares (one bead whose |E| nearly cancels, or all a little off), to stderr, ending the instant's line.
 void trace_worst_bead(const std::vector<double>& held_x, const std::vector<double>& held_y,
                       const std::vector<double>& held_z, const std::vector<double>& ex, const std::vector<double>& ey,
                       const std::vector<double>& ez) {
   const std::size_t n = ex.size();
-  if (n == 0) return;
+  if (n == 0) {
+    std::fprintf(stderr, "\n");
+    return;
+  }
   std::vector<double> magnitude(n);
   double worst = 0, total = 0;
   std::size_t at = 0;
@@ -46,7 +49,7 @@ void trace_worst_bead(const std::vector<double>& held_x, const std::vector<doubl
   }
   const double own = magnitude[at];
   std::nth_element(magnitude.begin(), magnitude.begin() + n / 2, magnitude.end());
-  std::fprintf(stderr, "   worst bead %zu: relative %.3e, |E| %.3g of the median, %.2f of the mean square\n", at,
+  std::fprintf(stderr, "   worst bead %zu: relative %.3e, |E| %.3g of the median, %.2f of the sum of squares\n", at,
                std::sqrt(worst), magnitude[n / 2] > 0 ? own / magnitude[n / 2] : 0.0, total > 0 ? worst / total : 0.0);
 }
 

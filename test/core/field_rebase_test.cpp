@@ -39,7 +39,7 @@ constexpr double kStep = 1e-6;  // s
 FieldSettings rebasing_settings(int rebase_beads) {
   FieldSettings s;
   s.threads = 1;
-  s.refresh_interval = 50;  // steps: the sums on the clock at 0, 50, 100 (and one at step 1, for a first slope)
+  s.refresh_interval = 50;  // steps: the sums at 0 and 1 (a first slope), then on the clock at 51, 101, 151
   s.rebase_beads = rebase_beads;
   return s;
 }
@@ -54,14 +54,14 @@ void fly(Beads& b, FieldSolver& field, std::uint64_t& step) {
   field.update(b, ++step);
 }
 
-// A bed on its lines for `before` steps (60: a slope from the sums at 1 and 50); then bead 7 reverses (as
+// A bed on its lines for `before` steps (60: a slope from the sums at 1 and 51); then bead 7 reverses (as
 // at an impact) if `bounce`, and gains `charge_gain` of its charge; the beads fly on to step `last` (99:
-// before the next sum on the clock). The field's error against the direct sum at each step from
+// before the next sum on the clock, at 101). The field's error against the direct sum at each step from
 // before + 1 on, and the early refreshes the bounce called for.
 constexpr int kBounced = 7;
 
 struct Flight {
-  int first = 61;                  // the first step of error
+  int first = 0;                   // the first step of error: before + 1
   std::vector<double> error;       // RMS relative, steps first..last
   std::vector<double> own_error;   // bead 7's relative error of E
   int early = -1;                  // the step of the first early refresh (−1: none)
