@@ -197,7 +197,8 @@ if(TRIBO_TESTS)
       sweep_test.ResumeTest sweep_test.SlurmTest calibration_test.CalibrationTest pour_test.PourRecordingTest
       standalone_test.StandaloneTest build_lock_test.BuildLockTest
       lammps_test.LammpsFilesTest lammps_test.RigValuesTest lammps_test.PeerInputTest lammps_test.HeldBedTest
-      lammps_test.ChargedBedTest stepper_check_test.AgainstTest stepper_check_test.PartsTest
+      lammps_test.ChargedBedTest lammps_test.CrosscheckReportTest stepper_check_test.AgainstTest
+      stepper_check_test.PartsTest
       stepper_check_test.SteadyFromTest)
   foreach(t ${TRIBO_STUDY_TESTS})
     add_test(NAME study_${t} COMMAND ${TRIBO_ENV} /usr/bin/python3 -m unittest -v ${t}

@@ -2,7 +2,8 @@
 is the same beads, digit for digit, and tribo_collide reads it so too; the rig values are the yaml's; the
 reference input's world is read from its lines, and its edits change those lines alone; scripts/bench's
 charged beds are made in stages that an interrupted bench resumes from, and LAMMPS runs them with the
-Coulomb forces or charges that tribo_bench exports."""
+Coulomb forces or charges that tribo_bench exports; scripts/crosscheck's parts, run with distinct seeds,
+combine into the one run of all their seeds."""
 import math
 import os
 import shutil
@@ -14,7 +15,7 @@ from unittest import mock
 import yaml
 
 from tribo_tools import UserError
-from tribo_tools.lammps import bench, files, peer, runner
+from tribo_tools.lammps import bench, crosscheck, files, peer, runner
 from tribo_tools.lammps.ours import command, settled_bed
 from tribo_tools.rig import RigValues, package_root
 
@@ -283,3 +284,46 @@ class ChargedBedTest(WorkDirTest):
 if __name__ == "__main__":
     unittest.main()
 
+
+
+class CrosscheckReportTest(WorkDirTest):
+    """scripts/crosscheck --out and --combine: the parts' seeds put together compare as one run of them all."""
+    SETTINGS = {"ours": "side wall curved as LAMMPS zcylinder", "lammps": "peer", "seeds": 3, "warm_s": 2.0,
+                "sample_s": 2.0}
+
+    def part(self, name, seeds, offset, settings=None):
+        # ours `offset` m above LAMMPS on both figures, with a spread between seeds
+        spread = [1e-4 * ((7 * s) % 5) for s in seeds]
+        runs = {95: {"seeds": list(seeds), "lm": [5e-3 + d for d in spread], "lp": [13e-3 + d for d in spread],
+                     "om": [5e-3 + offset + d for d in spread], "op": [13e-3 + offset + d for d in spread]}}
+        path = os.path.join(self.dir, name)
+        crosscheck.write_report(path, settings or self.SETTINGS, runs)
+        return path, runs[95]
+
+    def test_the_parts_combine_into_the_run_of_all_their_seeds(self):
+        a, ra = self.part("a.json", [1, 2, 3], 0.0)
+        b, rb = self.part("b.json", [4, 5, 6], 0.0)
+        settings, runs = crosscheck.combined([a, b])
+        self.assertEqual(runs[95]["seeds"], [1, 2, 3, 4, 5, 6])
+        for key in crosscheck.FIGURES:
+            self.assertEqual(runs[95][key], ra[key] + rb[key])
+        self.assertEqual(settings["seeds"], 6)
+        # equal codes agree; ours 1 mm higher on every seed does not
+        self.assertEqual(crosscheck.main(["--combine", a, b]), 0)
+        c, _ = self.part("c.json", [1, 2, 3], 1e-3)
+        d, _ = self.part("d.json", [4, 5, 6], 1e-3)
+        self.assertEqual(crosscheck.main(["--combine", c, d]), 1)
+
+    def test_parts_of_different_checks_or_with_the_same_seeds_are_refused(self):
+        a, _ = self.part("a.json", [1, 2, 3], 0.0)
+        again, _ = self.part("again.json", [3, 4, 5], 0.0)
+        with self.assertRaisesRegex(UserError, r"repeats seeds \[3\]"):
+            crosscheck.combined([a, again])
+        other, _ = self.part("other.json", [4, 5, 6], 0.0, dict(self.SETTINGS, warm_s=5.0))
+        with self.assertRaisesRegex(UserError, "other settings"):
+            crosscheck.combined([a, other])
+        broken = os.path.join(self.dir, "broken.json")
+        with open(broken, "w") as f:
+            f.write("{}")
+        with self.assertRaisesRegex(UserError, "cannot read .*broken.json as a crosscheck report"):
+            crosscheck.combined([a, broken])
