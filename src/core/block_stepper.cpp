@@ -9,9 +9,10 @@
 // gravity and the field at the interval's start moving on by the field's linear extrapolation in time
 // (the one the fixed path reads at every step): a = a0 + j τ, x = x0 + v0 τ + a0 τ²/2 + j τ³/6. A charge
 // moved at an active bead's contact changes that field at step n_k by δ_k at each flying bead, which its
-// flight takes from then on: x gains (q/m) Σ δ_k (n − n_k)² dt²/2, kept as three moments per component that
-// the field solver adds to with the moved charge (no pass over the flights). A re-basing changes the
-// field's slope: then every flight restarts from its state under the new field. So every bead steps with
+// flight takes from then on: x gains (q/m) Σ δ_k (n − n_k)² dt²/2. A re-basing, and with it a moved charge
+// riding its bead's line, also changes the field's slope by ρ_k from n_k on: x gains (q/m) Σ ρ_k (n − n_k)³
+// dt²/6. Both are kept as a cubic in n, four coefficients per component that the field solver adds to with
+// the change (no pass over the flights, no restart). So every bead steps with
 // the field the fixed path would give it. At the interval's end every bead is brought to that step and the
 // forces of all of them are computed as the fixed path would. The interval also ends once the active beads
 // have left the field's extrapolation by its motion tolerance, where the fixed path would sum the field anew
@@ -84,27 +85,40 @@ void flight_axis(std::size_t n, const double* __restrict flying_mask, const doub
   }
 }
 
-// The moved charges' field since the flights began (FlightPlan's moments): each δ_k, at step n_k,
-// accelerates the bead by k δ_k (k = q/m) from then on, so that at n steps x takes k Σ δ_k (n − n_k)² dt²/2
-// = k dt² (n² m0/2 − n m1 + m2/2) (half_n2 = n²/2, dt2 = dt²) and v k dt (n m0 − m1)
-inline double moved_position(double k, double m0, double m1, double m2, double n, double half_n2, double dt2) {
-  return k * dt2 * (half_n2 * m0 - n * m1 + 0.5 * m2);
+// The field's changes since the flights began (FlightPlan's moments): P(n) = c0 + c1 n + c2 n² + c3 n³
+// (V/m·step², n the steps into the flights) adds k dt² P(n) to the position (k = q/m, dt2 = dt²), k dt P'(n)
+// to the velocity and P''(n) to the field (n2 = n², n3 = n³)
+inline double moved_position(double k, double c0, double c1, double c2, double c3, double n, double n2, double n3,
+                             double dt2) {
+  return k * dt2 * (((n2 * c2 + n * c1) + c0) + n3 * c3);
 }
-inline double moved_velocity(double k, double m0, double m1, double n, double dt) { return k * dt * (n * m0 - m1); }
+inline double moved_velocity(double k, double c1, double c2, double c3, double n, double n2, double dt) {
+  return k * dt * ((2 * n * c2 + c1) + 3 * n2 * c3);
+}
+inline double moved_field(double c2, double c3, double n) { return 2 * c2 + 6 * n * c3; }
 
-// One axis of sync_view with the moved charges' moments (charging on)
+// the four coefficient arrays of one component
+struct Coefficients {
+  const double *c0, *c1, *c2, *c3;
+  explicit Coefficients(const std::vector<double>* v) : c0(v[0].data()), c1(v[1].data()), c2(v[2].data()), c3(v[3].data()) {}
+  double field(std::size_t i, double n) const { return moved_field(c2[i], c3[i], n); }
+};
+
+// One axis of sync_view with the field's changes' moments (charging on)
 void flight_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict x0,
                  const double* __restrict v0, const double* __restrict a0, const double* __restrict jerk,
-                 const double* __restrict q_over_m, const double* __restrict m0, const double* __restrict m1,
-                 const double* __restrict m2, double steps, double dt, double* __restrict position,
-                 double* __restrict velocity) {
+                 const double* __restrict q_over_m, const Coefficients& moments, double steps, double dt,
+                 double* __restrict position, double* __restrict velocity) {
   const double tau = steps * dt, half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
-  const double half_steps2 = 0.5 * steps * steps, dt2 = dt * dt;
+  const double steps2 = steps * steps, steps3 = steps2 * steps, dt2 = dt * dt;
+  const double* __restrict c0 = moments.c0; const double* __restrict c1 = moments.c1;
+  const double* __restrict c2 = moments.c2; const double* __restrict c3 = moments.c3;
   for (std::size_t i = 0; i < n; ++i) {
     const bool flying = flying_mask[i] != 0;
+    const double k = q_over_m[i];
     const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3 +
-                     moved_position(q_over_m[i], m0[i], m1[i], m2[i], steps, half_steps2, dt2);
-    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(q_over_m[i], m0[i], m1[i], steps, dt);
+                     moved_position(k, c0[i], c1[i], c2[i], c3[i], steps, steps2, steps3, dt2);
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(k, c1[i], c2[i], c3[i], steps, steps2, dt);
     position[i] = flying ? x : position[i];
     velocity[i] = flying ? v : velocity[i];
   }
@@ -220,12 +234,12 @@ void DemSystem::sync_view() const {
   const double* f = p.flying.data();
   if (charging_) {
     const double* k = p.q_over_m.data();
-    flight_axis(n, f, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), k, p.m0x.data(), p.m1x.data(),
-                p.m2x.data(), steps, dt_, b.x.data(), b.vx.data());
-    flight_axis(n, f, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), k, p.m0y.data(), p.m1y.data(),
-                p.m2y.data(), steps, dt_, b.y.data(), b.vy.data());
-    flight_axis(n, f, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), k, p.m0z.data(), p.m1z.data(),
-                p.m2z.data(), steps, dt_, b.z.data(), b.vz.data());
+    flight_axis(n, f, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), k, Coefficients(p.moved_x), steps, dt_,
+                b.x.data(), b.vx.data());
+    flight_axis(n, f, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), k, Coefficients(p.moved_y), steps, dt_,
+                b.y.data(), b.vy.data());
+    flight_axis(n, f, p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), k, Coefficients(p.moved_z), steps, dt_,
+                b.z.data(), b.vz.data());
   } else {
     flight_axis(n, f, p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), steps, dt_, b.x.data(), b.vx.data());
     flight_axis(n, f, p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), steps, dt_, b.y.data(), b.vy.data());
@@ -237,25 +251,25 @@ void DemSystem::sync_view() const {
 namespace {
 
 // One axis of the flights' restart (restart_flights): each flying bead brought to now on its closed form
-// (as sync_view brings it, the moved charges' moments with it, written to the beads' view too), then a
-// closed form from there, its acceleration taking q/m of the change of the field it follows (the moved
-// charges' and the re-basing's), its rate the field's new slope, its moments zero. One pass, branch-free
-// over all beads (active ones keep theirs), so that it vectorises (GCC 12 does so with a mask of doubles,
-// not of chars).
+// (as sync_view brings it, the field's changes' moments with it, written to the beads' view too), then a
+// closed form from there, its acceleration taking q/m of the change of the field it follows, its rate the
+// field's new slope, its moments zero. One pass, branch-free over all beads (active ones keep theirs), so
+// that it vectorises (GCC 12 does so with a mask of doubles, not of chars).
 void restart_axis(std::size_t n, const double* __restrict flying_mask, const double* __restrict q_over_m,
                   double held_steps, double dt, const double* __restrict base, const double* __restrict slope,
                   double steps, double* __restrict position, double* __restrict velocity,
                   double* __restrict x0, double* __restrict v0, double* __restrict a0, double* __restrict jerk,
-                  double* __restrict e0, double* __restrict held_slope, double* __restrict m0, double* __restrict m1,
-                  double* __restrict m2) {
+                  double* __restrict e0, double* __restrict held_slope, std::vector<double>* moments) {
   const double tau = held_steps * dt, half_tau2 = 0.5 * tau * tau, sixth_tau3 = tau * tau * tau / 6;
-  const double half_steps2 = 0.5 * held_steps * held_steps, dt2 = dt * dt, inv_dt = 1 / dt;
+  const double held2 = held_steps * held_steps, held3 = held2 * held_steps, dt2 = dt * dt, inv_dt = 1 / dt;
+  double* __restrict c0 = moments[0].data(); double* __restrict c1 = moments[1].data();
+  double* __restrict c2 = moments[2].data(); double* __restrict c3 = moments[3].data();
   for (std::size_t i = 0; i < n; ++i) {
     const bool flying = flying_mask[i] != 0;
     const double k = q_over_m[i];
     const double x = x0[i] + v0[i] * tau + a0[i] * half_tau2 + jerk[i] * sixth_tau3 +
-                     moved_position(k, m0[i], m1[i], m2[i], held_steps, half_steps2, dt2);
-    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(k, m0[i], m1[i], held_steps, dt);
+                     moved_position(k, c0[i], c1[i], c2[i], c3[i], held_steps, held2, held3, dt2);
+    const double v = v0[i] + a0[i] * tau + jerk[i] * half_tau2 + moved_velocity(k, c1[i], c2[i], c3[i], held_steps, held2, dt);
     const double e = base[i] + steps * slope[i];
     const double held = e0[i] + held_steps * held_slope[i];
     const double a = a0[i] + jerk[i] * tau + k * (e - held);
@@ -267,15 +281,16 @@ void restart_axis(std::size_t n, const double* __restrict flying_mask, const dou
     v0[i] = flying ? v : v0[i];
     e0[i] = flying ? e : e0[i];
     held_slope[i] = flying ? slope[i] : held_slope[i];
-    m0[i] = 0;
-    m1[i] = 0;
-    m2[i] = 0;
+    c0[i] = 0;
+    c1[i] = 0;
+    c2[i] = 0;
+    c3[i] = 0;
   }
 }
 
 }  // namespace
 
-void DemSystem::follow_field() { plan_.other_changes = field_.changes() - field_.moved_sources(); }
+void DemSystem::follow_field() { plan_.other_changes = field_.changes() - field_.changes_in_moments(); }
 
 void DemSystem::restart_flights() {
   const FieldSolver::Linear field = field_.linear(steps_);
@@ -287,13 +302,13 @@ void DemSystem::restart_flights() {
   const double* flying = p.flying.data();
   restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_x, field.slope_x, field.steps,
                b.x.data(), b.vx.data(), p.x0.data(), p.vx0.data(), p.ax.data(), p.jx.data(), p.ex0.data(),
-               p.field_slope_x.data(), p.m0x.data(), p.m1x.data(), p.m2x.data());
+               p.field_slope_x.data(), p.moved_x);
   restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_y, field.slope_y, field.steps,
                b.y.data(), b.vy.data(), p.y0.data(), p.vy0.data(), p.ay.data(), p.jy.data(), p.ey0.data(),
-               p.field_slope_y.data(), p.m0y.data(), p.m1y.data(), p.m2y.data());
+               p.field_slope_y.data(), p.moved_y);
   restart_axis(n, flying, p.q_over_m.data(), held_steps, dt_, field.base_z, field.slope_z, field.steps,
                b.z.data(), b.vz.data(), p.z0.data(), p.vz0.data(), p.az.data(), p.jz.data(), p.ez0.data(),
-               p.field_slope_z.data(), p.m0z.data(), p.m1z.data(), p.m2z.data());
+               p.field_slope_z.data(), p.moved_z);
   p.flights_start = steps_;
   follow_field();
   p.view_stale = false;  // (the restart brought every flight to now in the view)
@@ -303,11 +318,11 @@ void DemSystem::restart_flights() {
 namespace {
 
 // A flying bead's field `steps` steps into its flight, the one it steps with: its field at the flight's start
-// moved on by the slope, and the moved charges' (m0)
+// moved on by the slope, and the field's changes since (P'')
 inline void flight_field(const FlightPlan& p, std::size_t i, double steps, double& ex, double& ey, double& ez) {
-  ex = p.ex0[i] + steps * p.field_slope_x[i] + p.m0x[i];
-  ey = p.ey0[i] + steps * p.field_slope_y[i] + p.m0y[i];
-  ez = p.ez0[i] + steps * p.field_slope_z[i] + p.m0z[i];
+  ex = p.ex0[i] + steps * p.field_slope_x[i] + Coefficients(p.moved_x).field(i, steps);
+  ey = p.ey0[i] + steps * p.field_slope_y[i] + Coefficients(p.moved_y).field(i, steps);
+  ez = p.ez0[i] + steps * p.field_slope_z[i] + Coefficients(p.moved_z).field(i, steps);
 }
 
 }  // namespace
@@ -325,8 +340,8 @@ void DemSystem::end_flights() {
 
 // A plan ended before its end (the mutable view, a new drive, a change of settings): the next plan
 // starts from the beads' forces and field as they stand, but a flying bead's entries are still those of
-// its flight's start. Its acceleration is now a0 + j τ + (q/m) m0 (the closed form's), its field
-// E0 + n s + m0 (stepping_field's): both written back, as the plan's end would have computed them.
+// its flight's start. Its acceleration is now a0 + j τ + (q/m) P''(n) (the closed form's), its field
+// E0 + n s + P''(n) (stepping_field's): both written back, as the plan's end would have computed them.
 void DemSystem::flying_forces_to_now() {
   Beads& b = beads_;
   if (!flying_forces_of_now(b.fx, b.fy, b.fz)) return;
@@ -339,14 +354,15 @@ bool DemSystem::flying_forces_of_now(std::vector<double>& fx, std::vector<double
   const FlightPlan& p = plan_;
   const Beads& b = beads_;
   const std::size_t n = b.size();
-  if (!p.valid || p.dense || !charging_ || p.ex0.size() != n || p.m0x.size() != n) return false;
-  const double tau = double(steps_ - p.flights_start) * dt_;
+  if (!p.valid || p.dense || !charging_ || p.ex0.size() != n || p.moved_x[0].size() != n) return false;
+  const double steps = double(steps_ - p.flights_start), tau = steps * dt_;
+  const Coefficients mx(p.moved_x), my(p.moved_y), mz(p.moved_z);
   for (std::size_t i = 0; i < n; ++i) {
     if (p.flying[i] == 0) continue;
     const double k = p.q_over_m[i];
-    fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * p.m0x[i]);
-    fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * p.m0y[i]);
-    fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * p.m0z[i]);
+    fx[i] = b.mass[i] * (p.ax[i] + p.jx[i] * tau + k * mx.field(i, steps));
+    fy[i] = b.mass[i] * (p.ay[i] + p.jy[i] * tau + k * my.field(i, steps));
+    fz[i] = b.mass[i] * (p.az[i] + p.jz[i] * tau + k * mz.field(i, steps));
   }
   return true;
 }
@@ -521,7 +537,8 @@ void DemSystem::begin_flights() {
     p.ex0.assign(field_.ex.begin(), field_.ex.end());
     p.ey0.assign(field_.ey.begin(), field_.ey.end());
     p.ez0.assign(field_.ez.begin(), field_.ez.end());
-    for (auto* m : {&p.m0x, &p.m0y, &p.m0z, &p.m1x, &p.m1y, &p.m1z, &p.m2x, &p.m2y, &p.m2z}) m->assign(n, 0.0);
+    for (auto* m : {p.moved_x, p.moved_y, p.moved_z})
+      for (int c = 0; c < 4; ++c) m[c].assign(n, 0.0);
   }
   p.flying.resize(n);
   double* __restrict flying_mask = p.flying.data();
@@ -540,6 +557,18 @@ void DemSystem::begin_flights() {
   p.flying_survey = flying;
 }
 
+FieldSolver::MovedMoments DemSystem::flight_moments() {
+  FlightPlan& p = plan_;
+  FieldSolver::MovedMoments m;
+  m.steps = double(steps_ - p.flights_start);
+  for (int c = 0; c < 4; ++c) {
+    m.x[c] = p.moved_x[c].data();
+    m.y[c] = p.moved_y[c].data();
+    m.z[c] = p.moved_z[c].data();
+  }
+  return m;
+}
+
 void DemSystem::active_forces() {
   deepest_ = DeepestContact();
   Beads& b = beads_;
@@ -550,10 +579,7 @@ void DemSystem::active_forces() {
   if (charging_) {
     // (the flying beads' entries are where their flight began; their flights take the moved charges'
     // field from this step on, by its moments)
-    FlightPlan& p = plan_;
-    FieldSolver::MovedMoments moments{double(steps_ - p.flights_start), p.m0x.data(), p.m0y.data(), p.m0z.data(),
-                                      p.m1x.data(), p.m1y.data(), p.m1z.data(), p.m2x.data(), p.m2y.data(),
-                                      p.m2z.data()};
+    const FieldSolver::MovedMoments moments = flight_moments();
     field_.add_moved_charges_of(b, act, na, steps_, &moments);
     field_.extrapolate_some(act, na, steps_);
   }
@@ -670,7 +696,8 @@ void DemSystem::step_block() {
     // columns made anew over every bead where it is now: the active beads step with that field at once,
     // the flying beads take it at the interval's end; more than a few, and the interval ends here
     sync_view();
-    if (field_.rebase_between_updates(b, steps_)) {
+    const FieldSolver::MovedMoments moments = flight_moments();
+    if (field_.rebase_between_updates(b, steps_, &moments)) {
       field_left = false;
       ++plan_.field_rebases;
     }
@@ -688,10 +715,10 @@ void DemSystem::step_block() {
     return;
   }
   active_forces();
-  // the field the flights follow changed its slope (beads re-based): every flight restarts under it. The
-  // charges moved at the contacts the flights take by their moments, with no restart (restarting every
-  // flight at each, a contact moving charge at each of its steps, had been 13% of the 8 g bed's time)
-  if (charging_ && field_.changes() - field_.moved_sources() != plan_.other_changes) restart_flights();
+  // the flights take the field's changes by their moments, with no restart (restarting every flight at each
+  // moved charge, a contact moving charge at each of its steps, had been 13% of the 8 g bed's time; at each
+  // riding charge, 30% with re-basing on); a change that did not go there restarts them under the new field
+  if (charging_ && field_.changes() - field_.changes_in_moments() != plan_.other_changes) restart_flights();
   kick();
 }
 

@@ -67,8 +67,8 @@ struct FlightPlan {
   // which they restarted under a field whose slope changed (beads re-based), every flight from its state
   // then
   std::uint64_t flights_start = 0;  // steps
-  // the field solver's changes() the flights follow that are not moved charges added to the bases (sums,
-  // re-basings): when it moves on, the field's slope changed and the flights restart
+  // the field solver's changes() the flights follow that did not go into their moments: when it moves on,
+  // the flights restart
   std::uint64_t other_changes = 0;
   std::vector<unsigned char> active;     // per bead
   std::vector<int> active_beads;         // ascending
@@ -79,10 +79,12 @@ struct FlightPlan {
   std::vector<double> jx, jy, jz;        // m/s³, its rate of change: the field's extrapolation in time
   std::vector<double> ex0, ey0, ez0;     // V/m, the field then (charging on)
   std::vector<double> field_slope_x, field_slope_y, field_slope_z;  // V/m per step, its extrapolation's
-  // V/m, V/m·step, V/m·step²: the moved charges' field added at each flying bead since `flights_start`
-  // (Σ δ_k), with its moments in the steps n_k at which it came (Σ δ_k n_k, Σ δ_k n_k²): the flight
-  // takes each from its step on, (q/m) Σ δ_k (n − n_k)²/2 dt² on its closed form (charging on)
-  std::vector<double> m0x, m0y, m0z, m1x, m1y, m1z, m2x, m2y, m2z;
+  // The field's changes at each flying bead since `flights_start` (charging on): the moved charges' fields
+  // δ_k from their steps n_k on, and (re-basing on) the changes ρ_k of its slope, twice integrated over the
+  // steps: P(n) = Σ δ_k (n − n_k)²/2 + Σ ρ_k (n − n_k)³/6 = c0 + c1 n + c2 n² + c3 n³ (V/m·step²), kept as
+  // its coefficients c0..c3 (FieldSolver::MovedMoments). The flight takes its field + P''(n), its velocity
+  // + (q/m) dt P'(n), its position + (q/m) dt² P(n).
+  std::vector<double> moved_x[4], moved_y[4], moved_z[4];
   std::vector<double> q_over_m;          // C/kg, at `start`, for the restarts
   std::vector<double> flying;            // per bead, 1 flying, 0 active (a mask the restarts vectorise with)
   std::vector<double> reach;             // m, how far an active bead may move before the plan is remade
@@ -229,6 +231,7 @@ class DemSystem {
   // the flights from now follow the field's slope as it is (its count of changes other than moved charges)
   void follow_field();
   void active_forces();    // the forces on the active beads, at a step inside a plan
+  FieldSolver::MovedMoments flight_moments();  // the plan's moments, as the field solver adds to them
   void compute_forces();
   void gravity_forces();  // §1: F = m g, torques zero
   // §2 and §5–6 at every bead–bead contact, of all the list's slots or the `count` slots of `listed`

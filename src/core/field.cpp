@@ -281,42 +281,96 @@ void FieldSolver::patch_to(std::size_t n, std::uint64_t step) {
 
 namespace {
 
-// the rate of a point charge kq (V m) at s riding a line at u (m per step), at the beads on theirs at v,
-// into the patch's slope p and the sum's slope t, with the sum's base b so that the sum now stays as it is
-// (`steps`: the steps since the sum's base)
+// A change at `steps` steps into the block stepper's flights, into their moments (FieldSolver::MovedMoments):
+// δ (V/m) from then on, and ρ (V/m per step) on the slope from then on, each as its share of P(n):
+// δ (n − s)²/2 + ρ (n − s)³/6, s = steps, expanded in powers of n
+struct MomentWeights {
+  double c0_delta, c1_delta, c2_delta;            // × δ
+  double c0_rate, c1_rate, c2_rate, c3_rate;      // × ρ
+  explicit MomentWeights(double s)
+      : c0_delta(0.5 * s * s), c1_delta(-s), c2_delta(0.5),
+        c0_rate(-s * s * s / 6), c1_rate(0.5 * s * s), c2_rate(-0.5 * s), c3_rate(1.0 / 6) {}
+};
+
+inline void add_to_moments(const MomentWeights& w, double delta, double rate, double& c0, double& c1, double& c2,
+                           double& c3) {
+  c0 += w.c0_delta * delta + w.c0_rate * rate;
+  c1 += w.c1_delta * delta + w.c1_rate * rate;
+  c2 += w.c2_delta * delta + w.c2_rate * rate;
+  c3 += w.c3_rate * rate;
+}
+
+// One component of the arrays a riding charge adds to: the level's base, the sum's base and slope, the
+// patch's slope, and the flights' moments c0..c3 (null without them)
+struct RidingAxis {
+  double *level_base, *total_base, *total_slope, *patch_slope;
+  double* const* moments;
+};
+
+constexpr std::size_t kRidingTile = 256;  // beads: the terms of a tile, 6 arrays of 256 doubles, fit L1
+
+// one component of a tile's terms (field e, rate r) into the bases and slopes, the sum's base taking
+// −steps × rate so that the sum's value now gains the field alone (`steps`: the steps since the sum's base)
+void ride_axis(std::size_t len, const double* __restrict e, const double* __restrict r, double steps,
+               double* __restrict level_base, double* __restrict total_base, double* __restrict total_slope,
+               double* __restrict patch_slope) {
+  for (std::size_t i = 0; i < len; ++i) {
+    level_base[i] += e[i];
+    total_base[i] += e[i] - steps * r[i];
+    total_slope[i] += r[i];
+    patch_slope[i] += r[i];
+  }
+}
+
+// the same terms into the flights' moments, a change as `w` makes it
+void ride_moments(std::size_t len, const double* __restrict e, const double* __restrict r, const MomentWeights& w,
+                  double* __restrict c0, double* __restrict c1, double* __restrict c2, double* __restrict c3) {
+  for (std::size_t i = 0; i < len; ++i) add_to_moments(w, e[i], r[i], c0[i], c1[i], c2[i], c3[i]);
+}
+
+// A point charge kq (V m) at s riding a line at u (m per step), at the beads on theirs at v: its field and
+// rate into each axis's arrays (ride_axis), and into the moments if the axes have them, tile by tile
 void add_riding(const double* __restrict x, const double* __restrict y, const double* __restrict z,
                 const double* __restrict vx, const double* __restrict vy, const double* __restrict vz, std::size_t n,
                 double kq, double sx, double sy, double sz, double ux, double uy, double uz, double steps,
-                double* __restrict px, double* __restrict py, double* __restrict pz, double* __restrict tx,
-                double* __restrict ty, double* __restrict tz, double* __restrict bx, double* __restrict by,
-                double* __restrict bz) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const MovingTerm t = moving_term(x[i] - sx, y[i] - sy, z[i] - sz, vx[i] - ux, vy[i] - uy, vz[i] - uz, true, kq);
-    const double rx = t.rate_x, ry = t.rate_y, rz = t.rate_z;
-    px[i] += rx;
-    py[i] += ry;
-    pz[i] += rz;
-    tx[i] += rx;
-    ty[i] += ry;
-    tz[i] += rz;
-    bx[i] -= steps * rx;
-    by[i] -= steps * ry;
-    bz[i] -= steps * rz;
+                const RidingAxis (&axes)[3], const MomentWeights& w) {
+  double e[3][kRidingTile], r[3][kRidingTile];
+  for (std::size_t t0 = 0; t0 < n; t0 += kRidingTile) {
+    const std::size_t len = std::min(kRidingTile, n - t0);
+    for (std::size_t i = 0; i < len; ++i) {
+      const std::size_t b = t0 + i;
+      const MovingTerm t = moving_term(x[b] - sx, y[b] - sy, z[b] - sz, vx[b] - ux, vy[b] - uy, vz[b] - uz, true, kq);
+      e[0][i] = t.ex;
+      e[1][i] = t.ey;
+      e[2][i] = t.ez;
+      r[0][i] = t.rate_x;
+      r[1][i] = t.rate_y;
+      r[2][i] = t.rate_z;
+    }
+    for (int c = 0; c < 3; ++c) {
+      const RidingAxis& a = axes[c];
+      ride_axis(len, e[c], r[c], steps, a.level_base + t0, a.total_base + t0, a.total_slope + t0, a.patch_slope + t0);
+      if (a.moments)
+        ride_moments(len, e[c], r[c], w, a.moments[0] + t0, a.moments[1] + t0, a.moments[2] + t0, a.moments[3] + t0);
+    }
   }
 }
 
 }  // namespace
 
-void FieldSolver::add_riding_rate(const Beads& b, std::size_t j, double kq, std::uint64_t step) {
-  // the moved charge kq/k rides bead j's line: its field's rate into the patch's slope and the sum's (the
-  // sum's value now unchanged)
+void FieldSolver::add_riding_charge(const Beads& b, std::size_t j, double kq, std::uint64_t step,
+                                    const MovedMoments* moments) {
+  // the moved charge kq/k rides bead j's line: its field into the bases, its rate into the patch's slope
+  // and the sum's (the sum's value now gains the field alone)
   patch_to(b.size(), step);
   const FieldLevel& L = far_;
+  const RidingAxis axes[3] = {
+      {far_.base_x.data(), total_base_x_.data(), total_slope_x_.data(), patch_slope_x_.data(), moments ? moments->x : nullptr},
+      {far_.base_y.data(), total_base_y_.data(), total_slope_y_.data(), patch_slope_y_.data(), moments ? moments->y : nullptr},
+      {far_.base_z.data(), total_base_z_.data(), total_slope_z_.data(), patch_slope_z_.data(), moments ? moments->z : nullptr}};
   add_riding(b.x.data(), b.y.data(), b.z.data(), L.velocity_x.data(), L.velocity_y.data(), L.velocity_z.data(),
              b.size(), kq, b.x[j], b.y[j], b.z[j], L.velocity_x[j], L.velocity_y[j], L.velocity_z[j],
-             double(step - total_since_), patch_slope_x_.data(), patch_slope_y_.data(), patch_slope_z_.data(),
-             total_slope_x_.data(), total_slope_y_.data(), total_slope_z_.data(), total_base_x_.data(),
-             total_base_y_.data(), total_base_z_.data());
+             double(step - total_since_), axes, MomentWeights(moments ? moments->steps : 0.0));
 }
 
 bool FieldSolver::pick_rebased(const Beads& b, std::uint64_t step, bool on_clock) {
@@ -463,7 +517,8 @@ void add_point_charge_split(const double* __restrict x, const double* __restrict
 
 }  // namespace
 
-void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far, double dq_near, std::uint64_t step) {
+void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far, double dq_near, std::uint64_t step,
+                                   const MovedMoments* moments) {
   // the field of the charge moved on bead j since the refreshes, at today's positions, into the levels'
   // bases and into their sum. Without re-basing, queued and added with the others moved at this step
   // (add_queued_charges); with it, at once, because its riding rate also moves the sum's base.
@@ -471,11 +526,9 @@ void FieldSolver::add_moved_charge(const Beads& b, std::size_t j, double dq_far,
     queued_.push_back({b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far, kCoulombConstant * dq_near});
     return;
   }
-  add_point_charge(b.x.data(), b.y.data(), b.z.data(), b.size(), b.x[j], b.y[j], b.z[j], kCoulombConstant * dq_far,
-                   far_.base_x.data(), far_.base_y.data(), far_.base_z.data(), total_base_x_.data(),
-                   total_base_y_.data(), total_base_z_.data());
-  add_riding_rate(b, j, kCoulombConstant * dq_far, step);
+  add_riding_charge(b, j, kCoulombConstant * dq_far, step, moments);
   ++riding_sources_;
+  changes_in_moments_ += moments != nullptr;
 }
 
 namespace {
@@ -495,15 +548,14 @@ struct QueuedJob {
 
 constexpr std::size_t kQueuedTile = 256;  // beads: 12 arrays of 256 doubles, 24 kB, fit L1
 
-// One component of a tile's moments: its change δ = after − before into m0, δ s into m1, δ s² into m2
-void add_moments(std::size_t len, const double* __restrict before, const double* __restrict after, double s,
-                 double* __restrict m0, double* __restrict m1, double* __restrict m2) {
-  const double s2 = s * s;
+// One component of a tile's moments: its change δ = after − before at `w`'s step, into c0..c2
+void add_moments(std::size_t len, const double* __restrict before, const double* __restrict after,
+                 const MomentWeights& w, double* __restrict c0, double* __restrict c1, double* __restrict c2) {
   for (std::size_t i = 0; i < len; ++i) {
     const double change = after[i] - before[i];
-    m0[i] += change;
-    m1[i] += change * s;
-    m2[i] += change * s2;
+    c0[i] += w.c0_delta * change;
+    c1[i] += w.c1_delta * change;
+    c2[i] += w.c2_delta * change;
   }
 }
 
@@ -529,9 +581,10 @@ void run_queued(void* context) {
                          j->fz + t0, j->tx + t0, j->ty + t0, j->tz + t0);
     }
     if (m) {
-      add_moments(len, before[0], j->tx + t0, m->steps, m->m0x + t0, m->m1x + t0, m->m2x + t0);
-      add_moments(len, before[1], j->ty + t0, m->steps, m->m0y + t0, m->m1y + t0, m->m2y + t0);
-      add_moments(len, before[2], j->tz + t0, m->steps, m->m0z + t0, m->m1z + t0, m->m2z + t0);
+      const MomentWeights w(m->steps);
+      add_moments(len, before[0], j->tx + t0, w, m->x[0] + t0, m->x[1] + t0, m->x[2] + t0);
+      add_moments(len, before[1], j->ty + t0, w, m->y[0] + t0, m->y[1] + t0, m->y[2] + t0);
+      add_moments(len, before[2], j->tz + t0, w, m->z[0] + t0, m->z[1] + t0, m->z[2] + t0);
     }
   }
 }
@@ -556,6 +609,7 @@ void FieldSolver::add_queued_charges(const Beads& b, const MovedMoments* moments
     run_queued(&first);
   }
   moved_sources_ += queued_.size();
+  if (moments) changes_in_moments_ += queued_.size();
   queued_.clear();
 }
 
@@ -609,13 +663,14 @@ void FieldSolver::add_moved_charges(const Beads& b, std::uint64_t step) {
   add_queued_charges(b);
 }
 
-void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, std::uint64_t step) {
+void FieldSolver::add_if_moved(const Beads& b, std::size_t j, double threshold, std::uint64_t step,
+                               const MovedMoments* moments) {
   const double* q = b.charge.data();
   double* held_far = far_.held_q.data();
   double* held_near = split_ ? near_.held_q.data() : held_far;
   const double dq_far = q[j] - held_far[j], dq_near = q[j] - held_near[j];
   if ((dq_far != 0 || dq_near != 0) && moved_by(dq_far, dq_near, threshold)) {
-    add_moved_charge(b, j, dq_far, dq_near, step);
+    add_moved_charge(b, j, dq_far, dq_near, step, moments);
     held_far[j] = held_near[j] = q[j];
   }
 }
@@ -697,7 +752,7 @@ void FieldSolver::add_moved_charges_of(const Beads& b, const int* which, int cou
   const std::size_t n = b.size();
   if (settings_.reference || far_.held_q.size() != n || far_.base_x.size() != n || total_base_x_.size() != n) return;
   if (split_ && (near_.held_q.size() != n || near_.base_x.size() != n)) return;
-  for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_, step);
+  for (int c = 0; c < count; ++c) add_if_moved(b, static_cast<std::size_t>(which[c]), moved_threshold_, step, moments);
   add_queued_charges(b, moments);
 }
 
@@ -715,10 +770,33 @@ bool FieldSolver::left_extrapolation(const Beads& b, const int* which, int count
   return far_.left_by(b, which, count, step) || (split_ && near_.left_by(b, which, count, step));
 }
 
-bool FieldSolver::rebase_between_updates(const Beads& b, std::uint64_t step) {
+bool FieldSolver::rebase_between_updates(const Beads& b, std::uint64_t step, const MovedMoments* moments) {
   if (settings_.reference || b.size() != total_base_x_.size() || !pick_rebased(b, step, false)) return false;
+  const std::size_t n = b.size();
+  if (moments) {  // the extrapolation now, before: its change goes into the moments
+    const double steps = double(step - total_since_);
+    resize_all(n, before_x_, before_y_, before_z_);
+    extrapolate(n, steps, total_base_x_.data(), total_slope_x_.data(), before_x_.data());
+    extrapolate(n, steps, total_base_y_.data(), total_slope_y_.data(), before_y_.data());
+    extrapolate(n, steps, total_base_z_.data(), total_slope_z_.data(), before_z_.data());
+    before_slope_x_.assign(total_slope_x_.begin(), total_slope_x_.end());
+    before_slope_y_.assign(total_slope_y_.begin(), total_slope_y_.end());
+    before_slope_z_.assign(total_slope_z_.begin(), total_slope_z_.end());
+  }
   rebase(b, step);
-  combine(step);
+  combine(step);  // (the sum's base now at `step`: its value now)
+  if (moments) {
+    const MomentWeights w(moments->steps);
+    const auto add = [&](const std::vector<double>& before, const std::vector<double>& before_slope,
+                         const std::vector<double>& base, const std::vector<double>& slope, double* const* m) {
+      for (std::size_t i = 0; i < n; ++i)
+        add_to_moments(w, base[i] - before[i], slope[i] - before_slope[i], m[0][i], m[1][i], m[2][i], m[3][i]);
+    };
+    add(before_x_, before_slope_x_, total_base_x_, total_slope_x_, moments->x);
+    add(before_y_, before_slope_y_, total_base_y_, total_slope_y_, moments->y);
+    add(before_z_, before_slope_z_, total_base_z_, total_slope_z_, moments->z);
+    ++changes_in_moments_;
+  }
   return true;
 }
 

@@ -69,21 +69,21 @@ class FieldSolver {
   // update() makes for all of them (the block stepper's active beads between two updates). The
   // reference path keeps its last direct sum.
   void extrapolate_some(const int* which, int count, std::uint64_t step);
-  // The moments in time of the moved charges' fields that one add_moved_charges_of adds, per bead and
-  // component: the block stepper's flights take each moved charge from its step on in closed form, with
-  // no pass over their own arrays (docs/physics.md). Each bead's change δ (V/m), at `steps` steps into
-  // the flights, goes into m0 += δ, m1 += δ steps, m2 += δ steps².
+  // The moved charges' field since the block stepper's flights began, as its flights take it (docs/physics.md):
+  // per bead and component, P(n) = c0 + c1 n + c2 n² + c3 n³ (V/m·step², n the steps since the flights
+  // began), so that the flight's field gains P''(n), its velocity (q/m) dt P'(n), its position (q/m) dt² P(n),
+  // with no pass over the flights. A change δ (V/m) at `steps` steps into the flights adds δ (n − steps)²/2
+  // to P; a change of the field's slope ρ (V/m per step) from there, ρ (n − steps)³/6.
   struct MovedMoments {
     double steps = 0;
-    double *m0x = nullptr, *m0y = nullptr, *m0z = nullptr;
-    double *m1x = nullptr, *m1y = nullptr, *m1z = nullptr;
-    double *m2x = nullptr, *m2y = nullptr, *m2z = nullptr;
+    double* x[4] = {};  // c0..c3 of each component
+    double* y[4] = {};
+    double* z[4] = {};
   };
   // The charge moved on the `count` beads of `which` since the field last held it, added as update()
   // adds it (against the threshold of the last update): the contact partners of an active bead see it at
-  // once, as on the fixed path; with `moments`, its field's moments go there too. (With re-basing on, a
-  // moved charge rides its bead and changes the slope: it is added at once, counted among the other
-  // changes, and takes no moments.)
+  // once, as on the fixed path; with `moments`, its field goes there too (and with re-basing on, where a
+  // moved charge rides its bead, its field's rate).
   void add_moved_charges_of(const Beads& beads, const int* which, int count, std::uint64_t step,
                             const MovedMoments* moments = nullptr);
   // Whether the beads `which` have left the field's extrapolation in time by its motion tolerance, so
@@ -96,7 +96,8 @@ class FieldSolver {
   // when at most rebase_beads beads carry the misfit, they are re-based as update() would re-base them
   // (every bead's position at `step` in `beads`) and the field's extrapolation remade; false when more
   // would be needed (or re-basing is off), the field unchanged: then only an update will do.
-  bool rebase_between_updates(const Beads& beads, std::uint64_t step);
+  // With `moments`, the change of the field's extrapolation goes there too (its value now and its slope).
+  bool rebase_between_updates(const Beads& beads, std::uint64_t step, const MovedMoments* moments = nullptr);
   // The extrapolation as arrays, E_i = base_i + steps × slope_i at `step` (V/m, V/m per step): for the
   // block stepper's flights, which restart under it. Null arrays on the reference path or before a sum.
   struct Linear {
@@ -118,6 +119,9 @@ class FieldSolver {
   }
   // a count that moves on whenever the field's extrapolation changes: a sum, a re-basing, a moved charge
   std::uint64_t changes() const { return refreshes_ + near_refreshes_ + rebases_ + moved_sources_ + riding_sources_; }
+  // the changes that went into MovedMoments as well (moved charges, riding charges, re-basings): those the
+  // flights take without a restart
+  std::uint64_t changes_in_moments() const { return changes_in_moments_; }
   void reset() {
     far_.have_one = far_.have_slope = near_.have_one = near_.have_slope = false;
     have_patch_ = false;
@@ -157,6 +161,8 @@ class FieldSolver {
   std::uint64_t near_refreshes() const { return near_refreshes_; }  // near parts (split beds)
   // beads whose moved charge was added to the bases alone (not riding its bead: the slopes unchanged)
   std::uint64_t moved_sources() const { return moved_sources_; }
+  // every moved charge added, to the bases alone or riding its bead
+  std::uint64_t moved_charges() const { return moved_sources_ + riding_sources_; }
   std::uint64_t rebases() const { return rebases_; }                // early refreshes by re-basing beads
   std::uint64_t rebased_beads() const { return rebased_beads_; }    // the beads they re-based
   bool split() const { return split_; }
@@ -189,12 +195,18 @@ class FieldSolver {
   void patch_to(std::size_t n, std::uint64_t step);
   // with re-basing, a moved charge rides its bead's line: its field's rate, added to the slopes
   void add_riding_rate(const Beads& beads, std::size_t j, double kq, std::uint64_t step);
+  // with re-basing, the moved charge kq/k on bead j riding its line: its field into the bases, its rate into
+  // the slopes, both into `moments` if given
+  void add_riding_charge(const Beads& beads, std::size_t j, double kq, std::uint64_t step,
+                         const MovedMoments* moments);
   void add_moved_charges(const Beads& beads, std::uint64_t step);
-  void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near, std::uint64_t step);
+  void add_moved_charge(const Beads& beads, std::size_t j, double dq_far, double dq_near, std::uint64_t step,
+                        const MovedMoments* moments = nullptr);
   // the moved charges queued by add_moved_charge, at once (their moments too, if given)
   void add_queued_charges(const Beads& beads, const MovedMoments* moments = nullptr);
   // bead j's charge change since the levels held it, added once it reaches `threshold` (C)
-  void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step);
+  void add_if_moved(const Beads& beads, std::size_t j, double threshold, std::uint64_t step,
+                    const MovedMoments* moments = nullptr);
   void load_single(const Beads& beads);
   // the second thread for a sum over a bed of n beads, if it is to take half
   HelperThread* helper(std::size_t n) const {
@@ -215,6 +227,9 @@ class FieldSolver {
   std::uint64_t total_since_ = 0;
   std::uint64_t refreshes_ = 0, near_refreshes_ = 0, moved_sources_ = 0;
   std::uint64_t riding_sources_ = 0;  // moved charges added riding their beads (re-basing on)
+  std::uint64_t changes_in_moments_ = 0;
+  // the extrapolation at a re-basing's step before it (V/m, V/m per step): for its change into the moments
+  std::vector<double> before_x_, before_y_, before_z_, before_slope_x_, before_slope_y_, before_slope_z_;
   double moved_threshold_ = 0;  // C, the last add_moved_charges' threshold
   std::vector<QueuedCharge> queued_;  // (its capacity kept: at most one per bead)
   // the re-based beads' patch on the whole field since its last sum: E += patch + (step − patch_since) patch_slope

@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
   std::vector<double> scratch;
   // the beads are read through the const view: the mutable one ends the block stepper's interval
   const tribo::DemSystem& view = system;
-  const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_sources(),
+  const std::uint64_t refreshes_before = system.field().refreshes(), moved_before = system.field().moved_charges(),
                       near_before = system.field().near_refreshes(), rebases_before = system.field().rebases();
   const std::uint64_t fine_before = system.flight_plan().active_bead_steps,
                       bead_steps_before = system.flight_plan().bead_steps, plans_before = system.flight_plan().plans,
@@ -226,7 +226,7 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // how the production field spent the timed run: refreshes and exactly-added charge moves per step
   const double refreshes_per_step = double(system.field().refreshes() - refreshes_before) / double(steps);
-  const double moved_per_step = double(system.field().moved_sources() - moved_before) / double(steps);
+  const double moved_per_step = double(system.field().moved_charges() - moved_before) / double(steps);
   const double near_per_step = double(system.field().near_refreshes() - near_before) / double(steps);
   // early refreshes made by re-basing a few beads instead of the all-pairs sum
   const double rebases_per_step = double(system.field().rebases() - rebases_before) / double(steps);

@@ -339,58 +339,122 @@ TEST(BlockStepperTest, MaskedPlansStepAsTheActiveList) {
   EXPECT_NE(static_cast<const DemSystem&>(masked_loops).beads().z, static_cast<const DemSystem&>(settled).beads().z);
 }
 
-TEST(BlockStepperTest, AFlyingBeadTakesEachMovedChargeFromItsStepOn) {
-  // The charge moved at the active beads' contacts changes the field the flying beads step with at that
-  // step (DemSystem::stepping_field), and their flights take it from then on, by its moments, with no
-  // restart. The law, step by step within a plan: a flying bead's velocity changes over a step by
-  // (g + (q/m) (E_n + s/2)) dt, E_n its field at the step's start and s the field's slope per step (the
-  // trapezoid of its straight line; a charge moved at the step's end acts from there). The 8 g bed
-  // shaken from settled, charging, block stepper, 5 ms after its first 0.05 s (the 1 g bed lands all at
-  // once, in dense plans, which have no flights).
+// The law of AFlyingBeadTakesEachMovedChargeFromItsStepOn over 5 ms of the 8 g bed, after its first 0.05 s
+// (the 1 g bed lands all at once, in dense plans, which have no flights), with at most `rebase_beads`
+// beads re-based at a time
+struct FlightLawCheck {
+  int checked = 0, with_moved_charge = 0;
+  double worst = 0, largest_jump = 0;  // m/s; m/s, the largest (q/m) δ dt of a change at a flying bead
+  // V/m: the largest difference between a flying bead's field and the field solver's extrapolation at it
+  // (the one the fixed path steps with), and the largest |E| of a flying bead
+  double worst_field = 0, largest_field = 0;
+  double worst_position = 0;  // m: a flying bead's move over a step against its closed form over that step
+  std::uint64_t rebases_in_plans = 0, restarts = 0;
+};
+
+FlightLawCheck check_flight_law(int rebase_beads) {
   RigConfig c = with_stepper(testing::bed_rig(8e-3, 0.3, true), RigConfig::Stepper::block);
+  c.charging.field.rebase_beads = rebase_beads;
   DemSystem s(c);
   build_settled_bed(s, c);
   s.run(50000);
   const double dt = s.time_step();
   const DemSystem& view = s;
   std::vector<double> ex, ey, ez, ex1, ey1, ez1;
-  int checked = 0, with_moved_charge = 0;
-  double worst = 0, largest_jump = 0;  // m/s; m/s, the largest (q/m) δ dt of a moved charge at a flying bead
+  FlightLawCheck r;
+  const std::uint64_t restarts_before = s.flight_plan().flight_restarts;
   for (int step = 0; step < 5000; ++step) {
     const FlightPlan& plan = s.flight_plan();
     const bool in_plan = plan.valid && !plan.dense;
     const std::uint64_t plans = plan.plans, restarts = plan.flight_restarts, since = plan.flights_start;
+    const std::uint64_t plan_rebases = plan.field_rebases;
     const std::vector<double> vx = view.beads().vx, vy = view.beads().vy, vz = view.beads().vz;
+    const std::vector<double> x = view.beads().x, y = view.beads().y, z = view.beads().z;
     s.stepping_field(ex, ey, ez);
     std::vector<double> flying = plan.flying;
-    const std::vector<double> sx = plan.field_slope_x, sy = plan.field_slope_y, sz = plan.field_slope_z;
+    // the flight's field's slope over this step: the field's, and the changes of slope since the flights
+    // began (the third derivative of their moments' cubic, 6 c3)
+    std::vector<double> sx = plan.field_slope_x, sy = plan.field_slope_y, sz = plan.field_slope_z;
+    if (in_plan)
+      for (std::size_t i = 0; i < sx.size(); ++i) {
+        sx[i] += 6 * plan.moved_x[3][i];
+        sy[i] += 6 * plan.moved_y[3][i];
+        sz[i] += 6 * plan.moved_z[3][i];
+      }
     s.step();
     if (!in_plan || s.flight_plan().plans != plans || s.flight_plan().flight_restarts != restarts ||
         s.flight_plan().flights_start != since || !s.flight_plan().valid)
       continue;  // the plan ended (or restarted) at this step: its field was made anew
+    r.rebases_in_plans += s.flight_plan().field_rebases - plan_rebases;
     s.stepping_field(ex1, ey1, ez1);
+    const FieldSolver::Linear solver = s.field().linear(s.step_count());
     const Beads& b = view.beads();
     for (std::size_t i = 0; i < b.size(); ++i) {
       if (flying[i] == 0 || b.charge[i] == 0) continue;
+      r.worst_field = std::max({r.worst_field, std::fabs(ex1[i] - (solver.base_x[i] + solver.steps * solver.slope_x[i])),
+                                std::fabs(ey1[i] - (solver.base_y[i] + solver.steps * solver.slope_y[i])),
+                                std::fabs(ez1[i] - (solver.base_z[i] + solver.steps * solver.slope_z[i]))});
+      r.largest_field = std::max({r.largest_field, std::fabs(ex1[i]), std::fabs(ey1[i]), std::fabs(ez1[i])});
       const double k = b.charge[i] * b.inv_mass[i];
       const double jump = k * dt * std::sqrt(std::pow(ex1[i] - ex[i] - sx[i], 2) + std::pow(ey1[i] - ey[i] - sy[i], 2) +
                                               std::pow(ez1[i] - ez[i] - sz[i], 2));
-      largest_jump = std::max(largest_jump, jump);
-      with_moved_charge += jump > 1e-14;
+      r.largest_jump = std::max(r.largest_jump, jump);
+      r.with_moved_charge += jump > 1e-14;
       const double dvx = b.vx[i] - vx[i] - k * (ex[i] + 0.5 * sx[i]) * dt;
       const double dvy = b.vy[i] - vy[i] - k * (ey[i] + 0.5 * sy[i]) * dt;
       const double dvz = b.vz[i] - vz[i] - (-c.gravity + k * (ez[i] + 0.5 * sz[i])) * dt;
-      worst = std::max(worst, std::sqrt(dvx * dvx + dvy * dvy + dvz * dvz));
-      ++checked;
+      r.worst = std::max(r.worst, std::sqrt(dvx * dvx + dvy * dvy + dvz * dvz));
+      // x_{n+1} − x_n = v_n dt + (g + (q/m) E_n) dt²/2 + (q/m) s dt²/6
+      const double dx = b.x[i] - x[i] - vx[i] * dt - k * (0.5 * ex[i] + sx[i] / 6) * dt * dt;
+      const double dy = b.y[i] - y[i] - vy[i] * dt - k * (0.5 * ey[i] + sy[i] / 6) * dt * dt;
+      const double dz = b.z[i] - z[i] - vz[i] * dt - (0.5 * (-c.gravity + k * ez[i]) + k * sz[i] / 6) * dt * dt;
+      r.worst_position = std::max(r.worst_position, std::sqrt(dx * dx + dy * dy + dz * dz));
+      ++r.checked;
     }
   }
-  ASSERT_GT(checked, 10000) << "flying, charged bead-steps within plans";
+  r.restarts = s.flight_plan().flight_restarts - restarts_before;
+  return r;
+}
+
+TEST(BlockStepperTest, AFlyingBeadTakesEachMovedChargeFromItsStepOn) {
+  // The charge moved at the active beads' contacts changes the field the flying beads step with at that
+  // step (DemSystem::stepping_field), and their flights take it from then on, by their moments, with no
+  // restart. The law, step by step within a plan: a flying bead's velocity changes over a step by
+  // (g + (q/m) (E_n + s/2)) dt, E_n its field at the step's start and s its field's slope per step (the
+  // trapezoid of its straight line; a charge moved at the step's end acts from there), its position by
+  // v_n dt + (g + (q/m) E_n) dt²/2 + (q/m) s dt²/6; and its field is the field solver's extrapolation at it,
+  // the one the fixed path steps with.
+  const FlightLawCheck r = check_flight_law(0);
+  ASSERT_GT(r.checked, 10000) << "flying, charged bead-steps within plans";
   // moved charges reached flying beads within their plans, each by far more than the law's rounding
-  ASSERT_GT(with_moved_charge, 100);
-  EXPECT_GT(largest_jump, 1e3 * 1e-15);
-  EXPECT_LE(worst, 1e-15) << "m/s: a flying bead's velocity change over a step against the field it steps with";
-  RecordProperty("flying_bead_steps_checked", std::to_string(checked));
-  RecordProperty("with_a_moved_charge", std::to_string(with_moved_charge));
+  ASSERT_GT(r.with_moved_charge, 100);
+  EXPECT_GT(r.largest_jump, 1e3 * 1e-15);
+  EXPECT_LE(r.worst, 1e-15) << "m/s: a flying bead's velocity change over a step against the field it steps with";
+  EXPECT_EQ(r.restarts, 0u) << "the moved charges restarted the flights";
+  EXPECT_LE(r.worst_position, 1e-16) << "m: a flying bead's move over a step against its closed form";
+  EXPECT_LE(r.worst_field, 1e-9 * r.largest_field) << "V/m: a flying bead's field against the field solver's";
+  RecordProperty("flying_bead_steps_checked", std::to_string(r.checked));
+  RecordProperty("with_a_moved_charge", std::to_string(r.with_moved_charge));
+  RecordProperty("worst_field_difference_relative", std::to_string(r.worst_field / r.largest_field));
+}
+
+TEST(BlockStepperTest, AFlyingBeadTakesEachReBasingAndRidingChargeFromItsStepOn) {
+  // The same law with re-basing on (charging.field_rebase_beads): a re-basing within a plan, and each
+  // moved charge then riding its bead's line, changes the field's value and its slope from that step on,
+  // which the flights take by their moments too (the cubic in n), with no restart; s is then the field's
+  // slope plus its changes since the flights began.
+  const FlightLawCheck r = check_flight_law(8);
+  ASSERT_GT(r.checked, 10000) << "flying, charged bead-steps within plans";
+  ASSERT_GT(r.with_moved_charge, 100);
+  ASSERT_GT(r.rebases_in_plans, 10u) << "re-basings within plans (else the test shows nothing)";
+  EXPECT_GT(r.largest_jump, 1e3 * 1e-15);
+  EXPECT_LE(r.worst, 1e-15) << "m/s: a flying bead's velocity change over a step against the field it steps with";
+  EXPECT_EQ(r.restarts, 0u) << "the re-basings or riding charges restarted the flights";
+  EXPECT_LE(r.worst_position, 1e-16) << "m: a flying bead's move over a step against its closed form";
+  EXPECT_LE(r.worst_field, 1e-9 * r.largest_field) << "V/m: a flying bead's field against the field solver's";
+  RecordProperty("worst_field_difference_relative", std::to_string(r.worst_field / r.largest_field));
+  RecordProperty("flying_bead_steps_checked", std::to_string(r.checked));
+  RecordProperty("rebases_in_plans", std::to_string(r.rebases_in_plans));
 }
 
 // A plan under way, three steps or more into its flights (not a dense plan)
