@@ -59,6 +59,15 @@ class ChargeExchange {
   void at_wall(Beads& beads, const FieldSolver& field, double plate_height, int wall, int first, int last,
                const int* bead, const double* growth, ContactOf contact_of);
 
+  // The contacts of wall `wall` with every bead of a bed of n, computed side by side (DemSystem's side-wall
+  // lanes): bead after bead, one touching (touching[i] != 0) whose episode began this step (fresh[i] != 0)
+  // counted with its approach speed (m/s), and one whose area changed (growth[i] ≠ 0, m²) taking dq[i] (C)
+  // from the wall's account, as record_contact and at_wall take them contact by contact (the same sums in
+  // the same order); with `charging` off, the counts alone.
+  void settle_wall_lanes(double* charge, int wall, int n, const double* touching, const double* fresh,
+                         const double* speed, const double* growth, const double* dq, bool charging);
+  double wall_potential() const { return wall_potential_; }  // V
+
   const double* wall_charge() const { return wall_charge_; }  // C: plate, side wall, lid
   PlateCharge plate(double plate_height) const { return {plate_height, wall_charge_[kPlate]}; }
   const CollisionCounters& counters() const { return counters_; }

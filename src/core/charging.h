@@ -19,8 +19,10 @@ struct ChargingLaw {
   // Δq_i for a contact area growing by `area_growth` (m²) between bodies with contact potential
   // (φ_j − φ_i)/e (V), in a field whose component along n̂ (from i toward j) is `field_normal` (V/m).
   double transfer(double area_growth, double contact_potential, double field_normal) const {
+    // (the difference fused as written: near saturation it cancels, and DemSystem's side-wall lanes take
+    // the same)
     return kVacuumPermittivity * area_growth / tunnelling_distance *
-           (contact_potential - tunnelling_distance * field_normal);
+           std::fma(-field_normal, tunnelling_distance, contact_potential);
   }
   // Δq_i while the contact area shrinks (a wall has q_j = 0).
   double relaxation(double charge_i, double charge_j) const {

@@ -60,7 +60,7 @@ inline Contact bead_contact(const Beads& b, int i, int j, double dx, double dy, 
 // contact area, and |c − x_i| = R_i − δ/2. (wall_contact and the wall batch's contacts, contact_law.h)
 inline void set_wall_contact_extent(Contact& c, double bead_radius) {
   c.area_radius = 2 * bead_radius;
-  c.to_contact = bead_radius - 0.5 * c.overlap;
+  c.to_contact = std::fma(-0.5, c.overlap, bead_radius);  // (fused as written: the side-wall lanes take the same)
 }
 
 // Bead i against a wall moving with the plate at `wall_velocity` along z: overlap δ > 0 and n̂ toward the

@@ -97,6 +97,89 @@ void kick(std::size_t n, double half, double* __restrict vx, double* __restrict 
   }
 }
 
+// The share of the bed's beads that must be the side wall's candidates for wall_contacts to take the side
+// wall in lanes: the lanes cost every bead about a quarter of what a contact costs one by one (perf, the
+// charged 1 g bed; below that share, the uncharged bed's few contacts cost more in lanes than one by one)
+constexpr double kSideLanesShare = 0.25;
+
+// The side wall's contact with every bead of the bed side by side (DemSystem::side_wall_in_lanes): `count`
+// beads, a multiple of the vector width, each through the same operations as wall_contacts' passes take a
+// side-wall contact (its geometry, wall_contact, hertz_mindlin, record_contact's area, the force and torque,
+// the charge exchange's dq), each choice a select, so that the loop runs in lanes. Out: per bead whether it
+// touches, whether its episode began, its approach speed (m/s), overlap (m), area growth (m²) and dq (C);
+// its spring and area (side wall's) and its force and torque updated in place where it touches.
+// (Not inlined, and its constants as locals: GCC 12 vectorises it so.)
+template <bool kCharging>
+__attribute__((noinline)) void side_wall_lanes(
+    int count, double box_radius, double wall_radius, double wall_velocity, double youngs, double shear,
+    double alpha, double friction, double dt, double tunnelling, double relaxation_fraction, double law_step,
+    double potential, const double* __restrict x, const double* __restrict y, const double* __restrict vx,
+    const double* __restrict vy, const double* __restrict vz, const double* __restrict wx,
+    const double* __restrict wy, const double* __restrict wz, const double* __restrict rad,
+    const double* __restrict mass, const double* __restrict q, const double* __restrict ex,
+    const double* __restrict ey, const double* __restrict ez, double* __restrict area, double* __restrict sx,
+    double* __restrict sy, double* __restrict sz, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz, double* __restrict tx, double* __restrict ty, double* __restrict tz,
+    double* __restrict touching, double* __restrict fresh, double* __restrict speed, double* __restrict depth,
+    double* __restrict growth, double* __restrict dq) {
+  for (int k = 0; k < count; ++k) {
+    const ContactConstants c{youngs, shear, alpha, friction};
+    const ChargingLaw law{tunnelling, relaxation_fraction, law_step};
+    // the geometry (wall_contacts' pass 1 and the side wall's in pass 2)
+    const double ri = rad[k], reach = box_radius - ri, r2 = x[k] * x[k] + y[k] * y[k];
+    const bool inside = r2 > reach * reach;
+    const double r = std::sqrt(r2), inv_r = 1.0 / r;
+    const double reached = r + ri - box_radius;  // (computed for every bead, then the select)
+    const double overlap = inside ? reached : -1;
+    const double nx = x[k] * inv_r, ny = y[k] * inv_r, nz = 0;
+    // wall_contact
+    const double rwx = ri * wx[k], rwy = ri * wy[k], rwz = ri * wz[k];
+    const double rvx = vx[k] + std::fma(rwy, nz, -(rwz * ny));
+    const double rvy = vy[k] + std::fma(rwz, nx, -(rwx * nz));
+    const double rvz = vz[k] - wall_velocity + std::fma(rwx, ny, -(rwy * nx));
+    const double curved = ri * wall_radius / (ri + wall_radius);  // (a division of a safe operand, then a select)
+    const double radius_eff = wall_radius == 0 ? ri : curved;
+    // the law
+    double spring_x = sx[k], spring_y = sy[k], spring_z = sz[k];
+    const ContactForce f =
+        hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass[k], c, dt, spring_x, spring_y, spring_z);
+    // the episode: touching, ended (its spring and area forgotten), or neither
+    const double area_before = area[k];
+    const bool touches = inside & (reached > 0);  // overlap > 0, both comparisons made (a select, not a branch)
+    const bool ended = !touches & (area_before != 0);
+    sx[k] = touches ? spring_x : (ended ? 0.0 : sx[k]);
+    sy[k] = touches ? spring_y : (ended ? 0.0 : sy[k]);
+    sz[k] = touches ? spring_z : (ended ? 0.0 : sz[k]);
+    const double area_now = M_PI * (2 * ri) * overlap;  // Contact::area, R* = 2 R_i
+    area[k] = touches ? area_now : (ended ? 0.0 : area_before);
+    const double grown = touches ? area_now - area_before : 0.0;
+    touching[k] = touches ? 1.0 : 0.0;
+    fresh[k] = touches & (area_before == 0) ? 1.0 : 0.0;
+    speed[k] = rvx * nx + rvy * ny + rvz * nz;
+    depth[k] = overlap;
+    growth[k] = grown;
+    // the force and torque R_i n̂ × F_t
+    fx[k] = touches ? fx[k] + f.fx : fx[k];
+    fy[k] = touches ? fy[k] + f.fy : fy[k];
+    fz[k] = touches ? fz[k] + f.fz : fz[k];
+    tx[k] = touches ? tx[k] + ri * (ny * f.tangential_z - nz * f.tangential_y) : tx[k];
+    ty[k] = touches ? ty[k] + ri * (nz * f.tangential_x - nx * f.tangential_z) : ty[k];
+    tz[k] = touches ? tz[k] + ri * (nx * f.tangential_y - ny * f.tangential_x) : tz[k];
+    if (kCharging) {
+      // the exchange's dq (at_wall): E_c · n̂ from the others' field at the centre and the bead's own
+      // k q/|c − x_i|² (FieldSolver::production_wall_normal), transfer while the area grows
+      // (each product fused as the contact-by-contact path writes it: set_wall_contact_extent,
+      // production_wall_normal, ChargingLaw::transfer; near saturation the transfer's difference cancels, and
+      // a product fused otherwise would move its last bits)
+      const double to_contact = std::fma(-0.5, overlap, ri);
+      const double others = std::fma(ez[k], nz, std::fma(ex[k], nx, ey[k] * ny)) + 0.0;
+      const double field_normal = others + kCoulombConstant * q[k] / (to_contact * to_contact);
+      const double transfer = law.transfer(grown, potential, field_normal), relaxation = law.relaxation(q[k], 0.0);
+      dq[k] = grown > 0 ? transfer : relaxation;
+    }
+  }
+}
+
 // x += h v, and in the same pass what the step guards read (step_guard.h): a sum that is finite only if
 // every new position and the velocity it came from are, the lowest and highest z and the largest x² + y².
 // Eight fixed lanes, so that the survey vectorises with the drift and costs next to nothing.
@@ -249,6 +332,12 @@ void DemSystem::wall_contacts(const int* which, int count) {
   const double zp = plate_.displacement, vp = plate_.velocity;
   const double lid_z = zp + box_.lid_height, box_radius = box_.radius;
   const bool lid_enabled = box_.lid_enabled;
+  // The whole bed (the fixed path, a dense plan) may meet the side wall in lanes, every bead side by side
+  // (side_wall_in_lanes), once a quarter of its beads or more are the side wall's candidates: a charged
+  // bed keeps most of its beads pressed on it at every step. (The same contacts give the same bits either
+  // way. The reference field and the applied fields take them one by one.)
+  const bool lanes_allowed =
+      side_lanes_allowed_ && !which && (!charging_ || (!field_.reference() && !field_.applied_active()));
   if (wall_batch_.capacity() < kWallCount * beads_.size()) {  // once: the step then allocates nothing
     wall_batch_.reserve(kWallCount * beads_.size());
     wall_candidates_.resize(kWallCount * beads_.size());
@@ -301,7 +390,12 @@ void DemSystem::wall_contacts(const int* which, int count) {
       list(which[c], plate, side, lid);
     }
   }
-  if (plate_count + side_count + lid_count == 0) return;  // (most steps of a block stepper's few active beads)
+  const bool side_in_lanes = lanes_allowed && side_count >= kSideLanesShare * double(n);
+  if (side_in_lanes) {
+    side_count = 0;  // (not into the batch)
+    ++side_lane_steps_;
+  }
+  if (plate_count + side_count + lid_count == 0 && !side_in_lanes) return;  // (most steps of a block stepper's few active beads)
 
   // pass 2: each wall as a plane locally (overlap, normal toward the wall), its touching beads into the
   // batch wall after wall, from first[wall] on (each bead's walls still in turn: plate, side wall, lid); an
@@ -346,7 +440,10 @@ void DemSystem::wall_contacts(const int* which, int count) {
     nx = 0; ny = 0; nz = 1;
   });
   first[kWallCount] = touching;
-  if (touching == 0) return;
+  if (touching == 0) {
+    if (side_in_lanes) side_wall_in_lanes();
+    return;
+  }
   ContactBatch& batch = wall_batch_;
   batch.size = touching;
 
@@ -366,6 +463,10 @@ void DemSystem::wall_contacts(const int* which, int count) {
   const double* __restrict ftx = batch.tangential_x.data(); const double* __restrict fty = batch.tangential_y.data();
   const double* __restrict ftz = batch.tangential_z.data();
   for (int w = 0; w < kWallCount; ++w) {
+    if (w == kSideWall && side_in_lanes) {  // (its beads are not in the batch)
+      side_wall_in_lanes();
+      continue;
+    }
     double* __restrict wall_area = area[w];
     double* __restrict sx = spring_x[w]; double* __restrict sy = spring_y[w]; double* __restrict sz = spring_z[w];
     for (int k = first[w]; k < first[w + 1]; ++k) {
@@ -390,6 +491,84 @@ void DemSystem::wall_contacts(const int* which, int count) {
       exchange_.at_wall(beads_, field_, zp, w, first[w], first[w + 1], batch_bead, growth,
                         [&](int k) { return batch.wall_contact(k, rad[batch_bead[k]]); });
   }
+}
+
+void DemSystem::side_wall_in_lanes() {
+  // every bead through side_wall_lanes: the whole vector widths on the beads' own arrays, the rest (fewer
+  // than kLanes beads) copied into one padded tile and back, so that every bead takes the loop's vector
+  // body (its scalar remainder fuses some products into FMAs differently, as ContactBatch::solve found)
+  constexpr int kLanes = ContactBatch::kLanes;
+  const int n = static_cast<int>(beads_.size());
+  Beads& b = beads_;
+  SideWallLanes& s = side_lanes_;
+  if (s.touching.size() < static_cast<std::size_t>(n))
+    for (auto* v : {&s.touching, &s.fresh, &s.speed, &s.depth, &s.growth, &s.dq}) v->resize(n);
+  const double* ex = charging_ ? field_.ex.data() : nullptr;
+  const double* ey = charging_ ? field_.ey.data() : nullptr;
+  const double* ez = charging_ ? field_.ez.data() : nullptr;
+  const ChargingLaw& law = exchange_.law();
+  const ContactConstants& c = bead_wall_;
+  const auto run = [&](int count, const double* x, const double* y, const double* vx, const double* vy,
+                       const double* vz, const double* wx, const double* wy, const double* wz, const double* rad,
+                       const double* mass, const double* q, const double* fex, const double* fey, const double* fez,
+                       double* area, double* sx, double* sy, double* sz, double* fx, double* fy, double* fz,
+                       double* tx, double* ty, double* tz, double* touching, double* fresh, double* speed,
+                       double* depth, double* growth, double* dq) {
+    const auto lanes = charging_ ? side_wall_lanes<true> : side_wall_lanes<false>;
+    lanes(count, box_.radius, box_.side_contact_radius, plate_.velocity, c.youngs_eff, c.shear_eff, c.damping_alpha,
+          c.friction, dt_, law.tunnelling_distance, law.relaxation_fraction, law.time_step,
+          exchange_.wall_potential(), x, y, vx, vy, vz, wx, wy, wz, rad, mass, q, fex, fey, fez, area, sx, sy, sz,
+          fx, fy, fz, tx, ty, tz, touching, fresh, speed, depth, growth, dq);
+  };
+  double* area = wall_slots_.contact_area[kSideWall].data();
+  double* sx = wall_slots_.xi_x[kSideWall].data();
+  double* sy = wall_slots_.xi_y[kSideWall].data();
+  double* sz = wall_slots_.xi_z[kSideWall].data();
+  const int whole = n - n % kLanes;
+  if (whole > 0)
+    run(whole, b.x.data(), b.y.data(), b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(),
+        b.radius.data(), b.mass.data(), b.charge.data(), ex, ey, ez, area, sx, sy, sz, b.fx.data(), b.fy.data(),
+        b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), s.touching.data(), s.fresh.data(), s.speed.data(),
+        s.depth.data(), s.growth.data(), s.dq.data());
+  if (whole < n) {
+    // the tile: its empty lanes a bead at the axis, apart from the wall (they touch nothing)
+    constexpr int kIn = 15, kInOut = 10, kOut = 6;
+    double in[kIn][kLanes] = {}, io[kInOut][kLanes] = {}, out[kOut][kLanes] = {};
+    const double* from[kIn] = {b.x.data(), b.y.data(), b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(),
+                               b.wy.data(), b.wz.data(), b.radius.data(), b.mass.data(), b.charge.data(),
+                               ex, ey, ez, nullptr};
+    double* both[kInOut] = {area, sx, sy, sz, b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(),
+                            b.tz.data()};
+    double* to[kOut] = {s.touching.data(), s.fresh.data(), s.speed.data(), s.depth.data(), s.growth.data(),
+                        s.dq.data()};
+    const int rest = n - whole;
+    for (int a = 0; a < kIn; ++a)
+      if (from[a])
+        for (int l = 0; l < rest; ++l) in[a][l] = from[a][whole + l];
+    for (int l = rest; l < kLanes; ++l) in[8][l] = b.radius[0];  // (a radius, so that the lane's reach is a bead's)
+    for (int a = 0; a < kInOut; ++a)
+      for (int l = 0; l < rest; ++l) io[a][l] = both[a][whole + l];
+    run(kLanes, in[0], in[1], in[2], in[3], in[4], in[5], in[6], in[7], in[8], in[9], in[10], in[11], in[12],
+        in[13], io[0], io[1], io[2], io[3], io[4], io[5], io[6], io[7], io[8], io[9], out[0], out[1], out[2],
+        out[3], out[4], out[5]);
+    for (int a = 0; a < kInOut; ++a)
+      for (int l = 0; l < rest; ++l) both[a][whole + l] = io[a][l];
+    for (int a = 0; a < kOut; ++a)
+      for (int l = 0; l < rest; ++l) to[a][whole + l] = out[a][l];
+  }
+  // in bead order, as the contact-by-contact passes take them: the deepest contact (a report), the counts,
+  // the exchange
+  const double* rad = b.radius.data();
+  for (int i = 0; i < n; ++i) {
+    if (s.touching[i] == 0) continue;
+    const double overlap = s.depth[i];
+    if (overlap > deepest_.overlap_fraction * (2 * rad[i])) {
+      const double fraction = overlap / (2 * rad[i]);
+      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, kSideWall};
+    }
+  }
+  exchange_.settle_wall_lanes(b.charge.data(), kSideWall, n, s.touching.data(), s.fresh.data(), s.speed.data(),
+                              s.growth.data(), s.dq.data(), charging_);
 }
 
 void DemSystem::set_reference_field(bool on) {

@@ -197,6 +197,11 @@ class DemSystem {
   double rms_speed() const;                // m/s
 
   const DeepestContact& deepest_contact() const { return deepest_; }
+  // The whole bed meets the side wall in lanes at the steps where a quarter of it or more are the side
+  // wall's candidates (on, the default), or contact by contact at every step (off: the reference the
+  // tests hold the lanes to); and the steps it did so in lanes.
+  void set_side_wall_lanes(bool on) { side_lanes_allowed_ = on; }
+  std::uint64_t side_wall_lane_steps() const { return side_lane_steps_; }
   // The block stepper's plan and statistics (share of bead-steps on the fine level, plans made).
   bool block_stepping() const { return block_steps_ > 0; }
   // A block-stepper plan is under way (at most block_steps steps from its start): a save now resumes to
@@ -238,6 +243,8 @@ class DemSystem {
   void pair_contacts(const int* listed = nullptr, int count = 0);
   // the same at the plate, the side wall and the lid, for every bead or the `count` beads of `which`
   void wall_contacts(const int* which = nullptr, int count = -1);
+  // the side wall's part of wall_contacts for the whole bed, every bead side by side
+  void side_wall_in_lanes();
   void coulomb_forces();  // §4: F = q E at the centres
   // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
   void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);
@@ -259,6 +266,14 @@ class DemSystem {
   std::vector<int> wall_candidates_, wall_batch_beads_;
   std::vector<double> wall_area_growth_;
   std::vector<int> wall_flags_;  // per wall and bead: a candidate of wall_contacts' pass 1 (0 or 1)
+  // side_wall_in_lanes' results per bead: touching, its episode begun (1 or 0), approach speed (m/s),
+  // overlap (m), area growth (m²), charge moved (C)
+  struct SideWallLanes {
+    std::vector<double> touching, fresh, speed, depth, growth, dq;
+  };
+  SideWallLanes side_lanes_;
+  bool side_lanes_allowed_ = true;
+  std::uint64_t side_lane_steps_ = 0;
   bool charging_ = false;
   FieldSolver field_;
   ChargeExchange exchange_;  // the charge moved at contacts, the wall accounts, the collision counters

@@ -4,6 +4,7 @@
 // from near_field.h. The optional applied fields (applied_field.h) are part of it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -176,7 +177,8 @@ class FieldSolver {
   // the centre along n̂, then i's own k q_i/|c − x_i|²
   double production_wall_normal(const Beads& beads, int i, const Contact& contact, double applied) const {
     const double to_i = contact.to_contact;
-    const double others = ex[i] * contact.nx + ey[i] * contact.ny + ez[i] * contact.nz + applied;
+    // the products fused as written (DemSystem's side-wall lanes take the same sum)
+    const double others = std::fma(ez[i], contact.nz, std::fma(ex[i], contact.nx, ey[i] * contact.ny)) + applied;
     return others + kCoulombConstant * beads.charge[i] / (to_i * to_i);
   }
   void refresh_near(const Beads& beads, std::uint64_t step);

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -109,6 +111,62 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
     EXPECT_LE(std::abs(total), 1e-12 * largest) << "after " << (chunk + 1) * 10000 << " steps";
   }
   EXPECT_GT(s.bead_charge(), 0.0);
+}
+
+TEST(ChargingTest, TheSideWallInLanesGivesTheContactByContactBits) {
+  // DemSystem meets the side wall with every bead side by side once a quarter of the bed or more are its
+  // candidates (a charged bed presses its beads on it): the same contacts must come out as contact by
+  // contact, bit for bit, forces, torques, springs, areas, charges moved, the wall's account and the counts.
+  // The 1 g bed (95 beads: whole vector widths and a padded tile of 7) settled, then 40 of its beads put on
+  // the side wall in a ring above the others, overlapping it by 0–0.2 µm, moving and spinning, the bed
+  // charged, and shaken for 5 ms on the one path and on the other, the lanes taking the steps where enough
+  // beads are on the wall.
+  RigConfig c = testing::bed_rig(1e-3, 0.3, true);
+  DemSystem bed(c), lanes(c), one_by_one(c);
+  build_settled_bed(bed, c);
+  {
+    Beads& b = bed.beads();
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> unit(-1, 1);
+    const double box = bed.box().radius;
+    for (std::size_t i = 0; i < 40; ++i) {  // a ring above the settled layer, its beads moving out onto the wall
+      const double angle = 2 * M_PI * double(i) / 40, reach = box - b.radius[i] + 1e-7 * (1 + unit(random));
+      b.x[i] = reach * std::cos(angle);
+      b.y[i] = reach * std::sin(angle);
+      b.z[i] = i % 2 ? 3.5e-3 : 6e-3;
+      const double outward = 0.002 * (1.5 + unit(random)), along = 0.01 * unit(random);
+      b.vx[i] = outward * std::cos(angle) - along * std::sin(angle);
+      b.vy[i] = outward * std::sin(angle) + along * std::cos(angle);
+      b.vz[i] = 0.01 * unit(random);
+      b.wx[i] = 20 * unit(random);
+      b.wy[i] = 20 * unit(random);
+      b.wz[i] = 20 * unit(random);
+    }
+    // charged well over a saturated bed (~1e-10 C a bead): their repulsion keeps the ring on the wall
+    for (std::size_t i = 0; i < b.size(); ++i) b.charge[i] = 5e-10 * (1.5 + unit(random));
+  }
+  testing::restore_each(bed, {&lanes, &one_by_one});
+  one_by_one.set_side_wall_lanes(false);
+  const CollisionCounters before = lanes.collisions();
+  for (int step = 0; step < 5000; ++step) {
+    lanes.step();
+    one_by_one.step();
+    ASSERT_EQ(lanes.deepest_contact().overlap_fraction, one_by_one.deepest_contact().overlap_fraction) << step;
+  }
+  std::stringstream a, b;
+  lanes.save(a);
+  one_by_one.save(b);
+  EXPECT_TRUE(a.str() == b.str()) << "the two paths' states (checkpoints) differ";
+  EXPECT_EQ(lanes.beads().charge, one_by_one.beads().charge);
+  EXPECT_EQ(lanes.wall_charge()[kSideWall], one_by_one.wall_charge()[kSideWall]);
+  // the test shows something: the lanes took steps, and the side wall met beads and moved charge
+  EXPECT_GT(lanes.side_wall_lane_steps(), 100u);
+  EXPECT_EQ(one_by_one.side_wall_lane_steps(), 0u);
+  const int side = wall_contact_type(kSideWall);
+  EXPECT_GT(lanes.collisions().count[side], before.count[side] + 40);
+  EXPECT_NE(lanes.collisions().transferred[side], before.transferred[side]);
+  EXPECT_NE(lanes.wall_charge()[kSideWall], 0.0);
+  RecordProperty("lane_steps", std::to_string(lanes.side_wall_lane_steps()));
 }
 
 // The worst RMS relative error of the production field against the direct sum at the same instant
