@@ -531,12 +531,12 @@ void DemSystem::side_wall_in_lanes() {
         b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), s.touching.data(), s.fresh.data(), s.speed.data(),
         s.depth.data(), s.growth.data(), s.dq.data());
   if (whole < n) {
-    // the tile: its empty lanes a bead at the axis, apart from the wall (they touch nothing)
-    constexpr int kIn = 15, kInOut = 10, kOut = 6;
+    // the tile: its empty lanes all zeros, a point at the axis, far from the wall (they touch nothing)
+    constexpr int kIn = 14, kInOut = 10, kOut = 6;
     double in[kIn][kLanes] = {}, io[kInOut][kLanes] = {}, out[kOut][kLanes] = {};
     const double* from[kIn] = {b.x.data(), b.y.data(), b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(),
                                b.wy.data(), b.wz.data(), b.radius.data(), b.mass.data(), b.charge.data(),
-                               ex, ey, ez, nullptr};
+                               ex, ey, ez};  // (the field's null without charging: its lanes stay zero)
     double* both[kInOut] = {area, sx, sy, sz, b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(),
                             b.tz.data()};
     double* to[kOut] = {s.touching.data(), s.fresh.data(), s.speed.data(), s.depth.data(), s.growth.data(),
@@ -545,7 +545,6 @@ void DemSystem::side_wall_in_lanes() {
     for (int a = 0; a < kIn; ++a)
       if (from[a])
         for (int l = 0; l < rest; ++l) in[a][l] = from[a][whole + l];
-    for (int l = rest; l < kLanes; ++l) in[8][l] = b.radius[0];  // (a radius, so that the lane's reach is a bead's)
     for (int a = 0; a < kInOut; ++a)
       for (int l = 0; l < rest; ++l) io[a][l] = both[a][whole + l];
     run(kLanes, in[0], in[1], in[2], in[3], in[4], in[5], in[6], in[7], in[8], in[9], in[10], in[11], in[12],

@@ -195,8 +195,6 @@ class FieldSolver {
   }
   // the patch (made zero if there is none) brought to `step`
   void patch_to(std::size_t n, std::uint64_t step);
-  // with re-basing, a moved charge rides its bead's line: its field's rate, added to the slopes
-  void add_riding_rate(const Beads& beads, std::size_t j, double kq, std::uint64_t step);
   // with re-basing, the moved charge kq/k on bead j riding its line: its field into the bases, its rate into
   // the slopes, both into `moments` if given
   void add_riding_charge(const Beads& beads, std::size_t j, double kq, std::uint64_t step,
