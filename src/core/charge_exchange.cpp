@@ -25,11 +25,7 @@ void ChargeExchange::settle_wall_lanes(double* q, int wall, int n, const double*
     if (!charging || growth[i] == 0) continue;
     (growth[i] > 0 ? transferred : relaxed) += dq[i];
     q[i] += dq[i];
-    // as at_wall: every bit a bead gains, the wall loses (compensated sum)
-    const double add = -dq[i] - error;
-    const double total = wall_charge + add;
-    error = (total - wall_charge) - add;
-    wall_charge = total;
+    lose_to_bead(wall_charge, error, dq[i]);
   }
   counters_.count[type] = count;
   counters_.impact_speed_sum[type] = speed_sum;

@@ -89,6 +89,15 @@ class ChargeExchange {
   CollisionCounters counters_;
 };
 
+// What a bead gains at a wall, the wall's account `total` loses, every bit of it: a compensated (Kahan) sum,
+// `error` its compensation, so that Σq + walls stays 0 to rounding over millions of tiny increments
+inline void lose_to_bead(double& total, double& error, double gained) {
+  const double add = -gained - error;
+  const double sum = total + add;
+  error = (sum - total) - add;
+  total = sum;
+}
+
 template <class ContactOf>
 void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plate_height, int wall, int first,
                              int last, const int* bead, const double* growth, ContactOf contact_of) {
@@ -111,11 +120,7 @@ void ChargeExchange::at_wall(Beads& beads, const FieldSolver& field, double plat
       continue;
     }
     q[i] += dq;
-    // every bit a bead gains, the wall loses (compensated sum, so that Σq + walls stays 0 to rounding)
-    const double add = -dq - error;
-    const double total = wall_charge + add;
-    error = (total - wall_charge) - add;
-    wall_charge = total;
+    lose_to_bead(wall_charge, error, dq);
   }
   wall_charge_[wall] = wall_charge;
   wall_charge_error_[wall] = error;

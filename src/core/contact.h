@@ -56,11 +56,34 @@ inline Contact bead_contact(const Beads& b, int i, int j, double dx, double dy, 
   return c;
 }
 
+// The pieces of a bead's wall contact that wall_contact and DemSystem's side-wall lanes share, each product
+// fused as written, so that both give the same bits:
+// |c − x_i| = R_i − δ/2 (m)
+inline double wall_contact_distance(double bead_radius, double overlap) { return std::fma(-0.5, overlap, bead_radius); }
+// R_eff of the law against a wall of curvature radius `wall_radius` (0: flat, R_i; else R_i R_w/(R_i + R_w)), m:
+// both computed, then a select (branch-free for the lanes)
+inline double wall_law_radius(double bead_radius, double wall_radius) {
+  const double curved = bead_radius * wall_radius / (bead_radius + wall_radius);
+  return wall_radius == 0 ? bead_radius : curved;
+}
+// v_i − v_wall + R_i ω_i × n̂ (m/s), the wall moving at `wall_velocity` along z. The cross product's FMAs are
+// written out: which of its two products GCC fuses otherwise follows the code around the call (a change to the
+// wall loop's stores flipped it for the side wall's z component, and every charged run then differed from its
+// last bit on)
+inline void wall_point_velocity(double bead_radius, double vx, double vy, double vz, double wx, double wy, double wz,
+                                double nx, double ny, double nz, double wall_velocity, double& rvx, double& rvy,
+                                double& rvz) {
+  const double rwx = bead_radius * wx, rwy = bead_radius * wy, rwz = bead_radius * wz;
+  rvx = vx + std::fma(rwy, nz, -(rwz * ny));
+  rvy = vy + std::fma(rwz, nx, -(rwx * nz));
+  rvz = vz - wall_velocity + std::fma(rwx, ny, -(rwy * nx));
+}
+
 // What a bead's wall contact takes from the bead's radius and the overlap c.overlap (m): R* = 2 R_i of the
 // contact area, and |c − x_i| = R_i − δ/2. (wall_contact and the wall batch's contacts, contact_law.h)
 inline void set_wall_contact_extent(Contact& c, double bead_radius) {
   c.area_radius = 2 * bead_radius;
-  c.to_contact = std::fma(-0.5, c.overlap, bead_radius);  // (fused as written: the side-wall lanes take the same)
+  c.to_contact = wall_contact_distance(bead_radius, c.overlap);
 }
 
 // Bead i against a wall moving with the plate at `wall_velocity` along z: overlap δ > 0 and n̂ toward the
@@ -74,14 +97,9 @@ inline Contact wall_contact(const Beads& b, int i, double overlap, double nx, do
   c.nx = nx;
   c.ny = ny;
   c.nz = nz;
-  // v_i − v_wall + R_i ω_i × n̂. The cross product's FMAs are written out: which of its two products GCC
-  // fuses otherwise follows the code around the call (a change to the wall loop's stores flipped it for
-  // the side wall's z component, and every charged run then differed from its last bit on)
-  const double rwx = ri * b.wx[i], rwy = ri * b.wy[i], rwz = ri * b.wz[i];
-  c.rvx = b.vx[i] + std::fma(rwy, nz, -(rwz * ny));
-  c.rvy = b.vy[i] + std::fma(rwz, nx, -(rwx * nz));
-  c.rvz = b.vz[i] - wall_velocity + std::fma(rwx, ny, -(rwy * nx));
-  c.radius_eff = wall_radius == 0 ? ri : ri * wall_radius / (ri + wall_radius);
+  wall_point_velocity(ri, b.vx[i], b.vy[i], b.vz[i], b.wx[i], b.wy[i], b.wz[i], nx, ny, nz, wall_velocity, c.rvx,
+                      c.rvy, c.rvz);
+  c.radius_eff = wall_law_radius(ri, wall_radius);
   c.mass_eff = b.mass[i];
   set_wall_contact_extent(c, ri);
   return c;

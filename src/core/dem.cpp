@@ -132,13 +132,10 @@ __attribute__((noinline)) void side_wall_lanes(
     const double reached = r + ri - box_radius;  // (computed for every bead, then the select)
     const double overlap = inside ? reached : -1;
     const double nx = x[k] * inv_r, ny = y[k] * inv_r, nz = 0;
-    // wall_contact
-    const double rwx = ri * wx[k], rwy = ri * wy[k], rwz = ri * wz[k];
-    const double rvx = vx[k] + std::fma(rwy, nz, -(rwz * ny));
-    const double rvy = vy[k] + std::fma(rwz, nx, -(rwx * nz));
-    const double rvz = vz[k] - wall_velocity + std::fma(rwx, ny, -(rwy * nx));
-    const double curved = ri * wall_radius / (ri + wall_radius);  // (a division of a safe operand, then a select)
-    const double radius_eff = wall_radius == 0 ? ri : curved;
+    // wall_contact's
+    double rvx, rvy, rvz;
+    wall_point_velocity(ri, vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], nx, ny, nz, wall_velocity, rvx, rvy, rvz);
+    const double radius_eff = wall_law_radius(ri, wall_radius);
     // the law
     double spring_x = sx[k], spring_y = sy[k], spring_z = sz[k];
     const ContactForce f =
@@ -166,14 +163,11 @@ __attribute__((noinline)) void side_wall_lanes(
     ty[k] = touches ? ty[k] + ri * (nz * f.tangential_x - nx * f.tangential_z) : ty[k];
     tz[k] = touches ? tz[k] + ri * (nx * f.tangential_y - ny * f.tangential_x) : tz[k];
     if (kCharging) {
-      // the exchange's dq (at_wall): E_c · n̂ from the others' field at the centre and the bead's own
-      // k q/|c − x_i|² (FieldSolver::production_wall_normal), transfer while the area grows
-      // (each product fused as the contact-by-contact path writes it: set_wall_contact_extent,
-      // production_wall_normal, ChargingLaw::transfer; near saturation the transfer's difference cancels, and
-      // a product fused otherwise would move its last bits)
-      const double to_contact = std::fma(-0.5, overlap, ri);
-      const double others = std::fma(ez[k], nz, std::fma(ex[k], nx, ey[k] * ny)) + 0.0;
-      const double field_normal = others + kCoulombConstant * q[k] / (to_contact * to_contact);
+      // the exchange's dq (at_wall): E_c · n̂ (FieldSolver::production_wall_normal, no applied field),
+      // transfer while the area grows (the same functions as the contact-by-contact path: near saturation the
+      // transfer's difference cancels, and a product fused otherwise would move its last bits)
+      const double field_normal = wall_field_normal(ex[k], ey[k], ez[k], nx, ny, nz, 0.0, q[k],
+                                                    wall_contact_distance(ri, overlap));
       const double transfer = law.transfer(grown, potential, field_normal), relaxation = law.relaxation(q[k], 0.0);
       dq[k] = grown > 0 ? transfer : relaxation;
     }
@@ -476,11 +470,7 @@ void DemSystem::wall_contacts(const int* which, int count) {
       sy[i] = batch.xi_y[k];
       sz[i] = batch.xi_z[k];
       const double overlap = batch.overlap[k];
-      // the deepest so far without a division at every contact (a report, not the law)
-      if (overlap > deepest_.overlap_fraction * (2 * ri)) {
-        const double fraction = overlap / (2 * ri);
-        if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, w};
-      }
+      note_wall_depth(i, ri, overlap, w);
       growth[k] = exchange_.record_contact(batch.wall_contact(k, ri), wall_area[i], wall_contact_type(w));
       fx[i] += wfx[k]; fy[i] += wfy[k]; fz[i] += wfz[k];
       tx[i] += ri * (wny[k] * ftz[k] - wnz[k] * fty[k]);
@@ -557,15 +547,8 @@ void DemSystem::side_wall_in_lanes() {
   }
   // in bead order, as the contact-by-contact passes take them: the deepest contact (a report), the counts,
   // the exchange
-  const double* rad = b.radius.data();
-  for (int i = 0; i < n; ++i) {
-    if (s.touching[i] == 0) continue;
-    const double overlap = s.depth[i];
-    if (overlap > deepest_.overlap_fraction * (2 * rad[i])) {
-      const double fraction = overlap / (2 * rad[i]);
-      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, kSideWall};
-    }
-  }
+  for (int i = 0; i < n; ++i)
+    if (s.touching[i] != 0) note_wall_depth(i, b.radius[i], s.depth[i], kSideWall);
   exchange_.settle_wall_lanes(b.charge.data(), kSideWall, n, s.touching.data(), s.fresh.data(), s.speed.data(),
                               s.growth.data(), s.dq.data(), charging_);
 }

@@ -245,6 +245,14 @@ class DemSystem {
   void wall_contacts(const int* which = nullptr, int count = -1);
   // the side wall's part of wall_contacts for the whole bed, every bead side by side
   void side_wall_in_lanes();
+  // bead i (radius m) overlapping wall `wall` by `overlap` (m), into the deepest contact so far: without a
+  // division at every contact (a report, not the law)
+  void note_wall_depth(int i, double radius, double overlap, int wall) {
+    if (overlap > deepest_.overlap_fraction * (2 * radius)) {
+      const double fraction = overlap / (2 * radius);
+      if (fraction > deepest_.overlap_fraction) deepest_ = {fraction, i, -1, wall};
+    }
+  }
   void coulomb_forces();  // §4: F = q E at the centres
   // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
   void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);

@@ -19,6 +19,15 @@
 
 namespace tribo {
 
+// E_c · n̂ (V/m) at a bead's wall contact from the others' field at its centre (ex, ey, ez), the applied
+// fields' part along n̂ and the bead's own k q/|c − x_i|² (`to_contact` = |c − x_i|, m), its products fused as
+// written, so that the contact-by-contact path and DemSystem's side-wall lanes give the same bits
+inline double wall_field_normal(double ex, double ey, double ez, double nx, double ny, double nz, double applied,
+                                double charge, double to_contact) {
+  const double others = std::fma(ez, nz, std::fma(ex, nx, ey * ny)) + applied;
+  return others + kCoulombConstant * charge / (to_contact * to_contact);
+}
+
 // One rate of the multi-rate field: a part of E refreshed at once and extrapolated linearly in time
 // between refreshes, plus the exact field of the charge moved since.
 struct FieldLevel {
@@ -176,10 +185,8 @@ class FieldSolver {
   // the production field's E_c · n̂ at a wall contact, the applied fields' part given: the others' field at
   // the centre along n̂, then i's own k q_i/|c − x_i|²
   double production_wall_normal(const Beads& beads, int i, const Contact& contact, double applied) const {
-    const double to_i = contact.to_contact;
-    // the products fused as written (DemSystem's side-wall lanes take the same sum)
-    const double others = std::fma(ez[i], contact.nz, std::fma(ex[i], contact.nx, ey[i] * contact.ny)) + applied;
-    return others + kCoulombConstant * beads.charge[i] / (to_i * to_i);
+    return wall_field_normal(ex[i], ey[i], ez[i], contact.nx, contact.ny, contact.nz, applied, beads.charge[i],
+                             contact.to_contact);
   }
   void refresh_near(const Beads& beads, std::uint64_t step);
   // Re-basing (settings' rebase_beads): at an early refresh of a whole field, whether at most rebase_beads
