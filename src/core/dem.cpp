@@ -174,6 +174,18 @@ __attribute__((noinline)) void side_wall_lanes(
   }
 }
 
+// F += q E. (Its pointers as a function's restrict parameters: GCC ignores restrict on a member function's
+// locals, and took this loop one bead at a time, reloading q after every store, perf.)
+void add_charge_forces(std::size_t n, const double* __restrict q, const double* __restrict ex,
+                       const double* __restrict ey, const double* __restrict ez, double* __restrict fx,
+                       double* __restrict fy, double* __restrict fz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    fx[i] += q[i] * ex[i];
+    fy[i] += q[i] * ey[i];
+    fz[i] += q[i] * ez[i];
+  }
+}
+
 // x += h v, and in the same pass what the step guards read (step_guard.h): a sum that is finite only if
 // every new position and the velocity it came from are, the lowest and highest z and the largest x² + y².
 // Eight fixed lanes, so that the survey vectorises with the drift and costs next to nothing.
@@ -568,18 +580,11 @@ void DemSystem::reset_charges(double initial_charge) {
 
 void DemSystem::coulomb_forces() {
   const std::size_t n = beads_.size();
-  double* __restrict fx = beads_.fx.data();
-  double* __restrict fy = beads_.fy.data();
-  double* __restrict fz = beads_.fz.data();
-  const double* __restrict q = beads_.charge.data();
-  const double* __restrict ex = field_.ex.data();
-  const double* __restrict ey = field_.ey.data();
-  const double* __restrict ez = field_.ez.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    fx[i] += q[i] * ex[i];
-    fy[i] += q[i] * ey[i];
-    fz[i] += q[i] * ez[i];
-  }
+  double* fx = beads_.fx.data();
+  double* fy = beads_.fy.data();
+  double* fz = beads_.fz.data();
+  const double* q = beads_.charge.data();
+  add_charge_forces(n, q, field_.ex.data(), field_.ey.data(), field_.ez.data(), fx, fy, fz);
   if (!field_.applied_active()) return;
   const Beads& b = beads_;
   for (std::size_t i = 0; i < n; ++i) {
