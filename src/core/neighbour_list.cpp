@@ -24,6 +24,31 @@ void PairSlots::clear_slot(std::size_t to) {
   contact_area[to] = 0;
 }
 
+namespace {
+
+// the largest squared displacement (m²) of a bead since the build at (x0, y0, z0): eight fixed lanes, as a
+// max needs to vectorise (one running std::max is a chain GCC keeps scalar); the same maximum either way
+double largest_move2(std::size_t n, const double* __restrict x, const double* __restrict y,
+                     const double* __restrict z, const double* __restrict x0, const double* __restrict y0,
+                     const double* __restrict z0) {
+  constexpr std::size_t kLanes = 8;
+  double lane[kLanes] = {};
+  auto one = [&](std::size_t i, std::size_t l) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    lane[l] = d2 > lane[l] ? d2 : lane[l];
+  };
+  const std::size_t blocked = n - n % kLanes;
+  for (std::size_t i0 = 0; i0 < blocked; i0 += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) one(i0 + l, l);
+  for (std::size_t i = blocked; i < n; ++i) one(i, i - blocked);
+  double largest = 0;
+  for (double d2 : lane) largest = std::max(largest, d2);
+  return largest;
+}
+
+}  // namespace
+
 void NeighbourList::configure(double max_radius, double skin, double box_radius) {
   cutoff_ = 2 * max_radius + skin;
   skin_ = skin;
@@ -36,14 +61,7 @@ bool NeighbourList::update(const Beads& b, double margin) {
     rebuild(b);
     return true;
   }
-  const double* x = b.x.data();
-  const double* y = b.y.data();
-  const double* z = b.z.data();
-  double max_d2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - x0_[i], dy = y[i] - y0_[i], dz = z[i] - z0_[i];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
-  }
+  const double max_d2 = largest_move2(n, b.x.data(), b.y.data(), b.z.data(), x0_.data(), y0_.data(), z0_.data());
   const double allowed = 0.5 * skin_ - margin;
   if (allowed > 0 && max_d2 <= allowed * allowed) return false;
   rebuild(b);
