@@ -383,12 +383,32 @@ void DemSystem::wall_contacts(const int* which, int count) {
     on_lid[lid_count] = i;
     lid_count += lid;
   };
+  bool side_in_lanes = false;
   if (!which) {  // the whole bed (the fixed path, a dense plan): the tests over whole arrays first, in lanes
     int* __restrict plate_flag = wall_flags_.data();
     int* __restrict side_flag = plate_flag + n;
     int* __restrict lid_flag = side_flag + n;
     for (int i = 0; i < n; ++i) candidate(i, plate_flag[i], side_flag[i], lid_flag[i]);
-    for (int i = 0; i < n; ++i) list(i, plate_flag[i], side_flag[i], lid_flag[i]);
+    int plate_total = 0, side_total = 0, lid_total = 0;
+    for (int i = 0; i < n; ++i) {
+      plate_total += plate_flag[i];
+      side_total += side_flag[i];
+      lid_total += lid_flag[i];
+    }
+    side_in_lanes = lanes_allowed && side_total >= kSideLanesShare * double(n);
+    // then a list only for each wall that has candidates and takes them one by one (a charged bed's side
+    // wall goes in lanes; a bed without a lid has none), one count per loop
+    const auto list_all = [n](const int* __restrict flag, int* __restrict on) {
+      int count = 0;
+      for (int i = 0; i < n; ++i) {
+        on[count] = i;
+        count += flag[i];
+      }
+      return count;
+    };
+    if (plate_total > 0) plate_count = list_all(plate_flag, on_plate);
+    if (side_total > 0 && !side_in_lanes) side_count = list_all(side_flag, on_side);
+    if (lid_total > 0) lid_count = list_all(lid_flag, on_lid);
   } else {
     for (int c = 0; c < n; ++c) {
       int plate, side, lid;
@@ -396,11 +416,7 @@ void DemSystem::wall_contacts(const int* which, int count) {
       list(which[c], plate, side, lid);
     }
   }
-  const bool side_in_lanes = lanes_allowed && side_count >= kSideLanesShare * double(n);
-  if (side_in_lanes) {
-    side_count = 0;  // (not into the batch)
-    ++side_lane_steps_;
-  }
+  if (side_in_lanes) ++side_lane_steps_;  // (its beads not into the batch)
   if (plate_count + side_count + lid_count == 0 && !side_in_lanes) return;  // (most steps of a block stepper's few active beads)
 
   // pass 2: each wall as a plane locally (overlap, normal toward the wall), its touching beads into the
@@ -559,8 +575,14 @@ void DemSystem::side_wall_in_lanes() {
   }
   // in bead order, as the contact-by-contact passes take them: the deepest contact (a report), the counts,
   // the exchange
-  for (int i = 0; i < n; ++i)
-    if (s.touching[i] != 0) note_wall_depth(i, b.radius[i], s.depth[i], kSideWall);
+  // (a charged bed's side-wall contacts are seldom the step's deepest: first, in lanes, whether any passes
+  // note_wall_depth's first test against the deepest so far; one that fails it fails it against any deeper)
+  const double deepest_before = deepest_.overlap_fraction;
+  int deeper = 0;
+  for (int i = 0; i < n; ++i) deeper += (s.touching[i] != 0) & (s.depth[i] > deepest_before * (2 * b.radius[i]));
+  if (deeper > 0)
+    for (int i = 0; i < n; ++i)
+      if (s.touching[i] != 0) note_wall_depth(i, b.radius[i], s.depth[i], kSideWall);
   exchange_.settle_wall_lanes(b.charge.data(), kSideWall, n, s.touching.data(), s.fresh.data(), s.speed.data(),
                               s.growth.data(), s.dq.data(), charging_);
 }
