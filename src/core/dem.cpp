@@ -108,8 +108,10 @@ constexpr double kSideLanesShare = 0.25;
 // the charge exchange's dq), each choice a select, so that the loop runs in lanes. Out: per bead whether it
 // touches, whether its episode began, its approach speed (m/s), overlap (m), area growth (m²) and dq (C);
 // its spring and area (side wall's) and its force and torque updated in place where it touches.
+// kFlat: the side wall is flat (wall_radius 0, the default), so the law's radius is the bead's and its
+// division is left out: the lanes wait on the divider (nine divisions and five square roots a bead).
 // (Not inlined, and its constants as locals: GCC 12 vectorises it so.)
-template <bool kCharging>
+template <bool kCharging, bool kFlat>
 __attribute__((noinline)) void side_wall_lanes(
     int count, double box_radius, double wall_radius, double wall_velocity, double youngs, double shear,
     double alpha, double friction, double dt, double tunnelling, double relaxation_fraction, double law_step,
@@ -135,7 +137,7 @@ __attribute__((noinline)) void side_wall_lanes(
     // wall_contact's
     double rvx, rvy, rvz;
     wall_point_velocity(ri, vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], nx, ny, nz, wall_velocity, rvx, rvy, rvz);
-    const double radius_eff = wall_law_radius(ri, wall_radius);
+    const double radius_eff = kFlat ? ri : wall_law_radius(ri, wall_radius);  // (wall_law_radius's select)
     // the law
     double spring_x = sx[k], spring_y = sy[k], spring_z = sz[k];
     const ContactForce f =
@@ -532,7 +534,9 @@ void DemSystem::side_wall_in_lanes() {
                        double* area, double* sx, double* sy, double* sz, double* fx, double* fy, double* fz,
                        double* tx, double* ty, double* tz, double* touching, double* fresh, double* speed,
                        double* depth, double* growth, double* dq) {
-    const auto lanes = charging_ ? side_wall_lanes<true> : side_wall_lanes<false>;
+    const bool flat = box_.side_contact_radius == 0;
+    const auto lanes = charging_ ? (flat ? side_wall_lanes<true, true> : side_wall_lanes<true, false>)
+                                 : (flat ? side_wall_lanes<false, true> : side_wall_lanes<false, false>);
     lanes(count, box_.radius, box_.side_contact_radius, plate_.velocity, c.youngs_eff, c.shear_eff, c.damping_alpha,
           c.friction, dt_, law.tunnelling_distance, law.relaxation_fraction, law.time_step,
           exchange_.wall_potential(), x, y, vx, vy, vz, wx, wy, wz, rad, mass, q, fex, fey, fez, area, sx, sy, sz,
