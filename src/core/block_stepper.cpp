@@ -226,6 +226,7 @@ __attribute__((noinline)) DriftSurvey masked_drift(
 }  // namespace
 
 void DemSystem::sync_view() const {
+  settle_kick();
   if (!plan_.valid || !plan_.view_stale) return;
   const double steps = double(steps_ - plan_.flights_start);
   Beads& b = beads_;
@@ -620,6 +621,7 @@ void DemSystem::active_forces() {
 }
 
 void DemSystem::step_block() {
+  if (!(plan_.valid && plan_.dense)) settle_kick();  // (a dense plan's steps are the fixed path's)
   if (!lists_current_) reset_contacts();
   if (!forces_current_) {
     end_flights_before_forces();

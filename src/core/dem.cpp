@@ -97,6 +97,32 @@ void kick(std::size_t n, double half, double* __restrict vx, double* __restrict 
   }
 }
 
+// Two half kicks in one pass: the last step's second and this step's first, both with the forces F(t)
+// (v += (h/2) F/m, then again; ω likewise), each addition as kick() makes it, so that the result is
+// kick() twice bit for bit, at half the loads and stores.
+void kick_twice(std::size_t n, double half, double* __restrict vx, double* __restrict vy, double* __restrict vz,
+                double* __restrict wx, double* __restrict wy, double* __restrict wz, const double* __restrict fx,
+                const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+                const double* __restrict ty, const double* __restrict tz, const double* __restrict inv_mass,
+                const double* __restrict inv_inertia) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = half * inv_mass[i], b = half * inv_inertia[i];
+    double ux = vx[i], uy = vy[i], uz = vz[i], sx = wx[i], sy = wy[i], sz = wz[i];
+    ux += a * fx[i];
+    uy += a * fy[i];
+    uz += a * fz[i];
+    sx += b * tx[i];
+    sy += b * ty[i];
+    sz += b * tz[i];
+    vx[i] = ux + a * fx[i];
+    vy[i] = uy + a * fy[i];
+    vz[i] = uz + a * fz[i];
+    wx[i] = sx + b * tx[i];
+    wy[i] = sy + b * ty[i];
+    wz[i] = sz + b * tz[i];
+  }
+}
+
 // The share of the bed's beads that must be the side wall's candidates for wall_contacts to take the side
 // wall in lanes: the lanes cost every bead about a quarter of what a contact costs one by one (perf, the
 // charged 1 g bed; below that share, the uncharged bed's few contacts cost more in lanes than one by one)
@@ -240,13 +266,20 @@ void DemSystem::step_fixed() {
   const std::size_t n = beads_.size();
   if (!lists_current_) reset_contacts();
   if (!forces_current_) {
+    settle_kick();  // (with the forces it was pending with)
     plate_ = shaker_.at(time_);  // the drive may have changed since the last step
     compute_forces();
   }
   Beads& b = beads_;
   const double half = 0.5 * dt_;
-  kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
-       b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
+  if (kick_pending_)
+    kick_twice(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
+               b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(),
+               b.inv_inertia.data());
+  else
+    kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
+         b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
+  kick_pending_ = false;
   survey_ = drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
   ++steps_;
   survey_step_ = steps_;
@@ -254,8 +287,16 @@ void DemSystem::step_fixed() {
   plate_ = shaker_.at(time_);  // §3: the box moves with the plate
   neighbours_.update(beads_);
   compute_forces();
-  kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
-       b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
+  kick_pending_ = true;  // the second half kick: with the next step's first, or at a look at the beads
+}
+
+void DemSystem::settle_kick() const {
+  if (!kick_pending_) return;
+  Beads& b = beads_;
+  kick(b.size(), 0.5 * dt_, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(),
+       b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(),
+       b.inv_inertia.data());
+  kick_pending_ = false;
 }
 
 void DemSystem::compute_forces() {

@@ -120,7 +120,8 @@ class DemSystem {
   void reset_contacts();  // forget all contact history (e.g. after moving beads by hand)
 
   // One velocity-Verlet step of dt: half kick, drift, the plate to t + dt, the forces of the new state
-  // (compute_forces), half kick.
+  // (compute_forces), half kick. (On the fixed path the last half kick is made with the next step's first,
+  // in one pass, or when the beads are looked at: every view of them is of the whole step.)
   void step();
   void run(std::uint64_t steps) {
     for (std::uint64_t s = 0; s < steps; ++s) step();
@@ -257,7 +258,7 @@ class DemSystem {
   // a contact's force on bead i (and −F on j) and the torques R n̂ × F_t on both, the same sense
   void add_pair_force(int i, int j, const Contact& contact, const ContactForce& force);
 
-  mutable Beads beads_;  // mutable: sync_view() writes the flying beads' current state into it
+  mutable Beads beads_;  // mutable: sync_view() writes the flying beads' current state (and a pending kick) into it
   Box box_;
   ShakerMotion shaker_;
   NeighbourList neighbours_;
@@ -292,6 +293,11 @@ class DemSystem {
   std::uint64_t steps_ = 0;
   PlateState plate_;
   bool forces_current_ = false;
+  // The fixed step's last half kick not yet made: v is v(t − dt/2), the forces F(t). The next step makes it
+  // together with its own first half kick, in one pass over the beads (each bead the same two additions,
+  // in order); a look at the beads (sync_view) makes it first.
+  mutable bool kick_pending_ = false;
+  void settle_kick() const;  // the pending half kick, if any, now
   int block_steps_ = 0;  // the block stepper's longest flight, steps; 0: the fixed stepper
   double block_dense_share_ = 0;  // a plan with this share of active beads steps them all (0: never)
   double block_masked_share_ = 0;  // a plan with this share runs its loops masked (0: never)

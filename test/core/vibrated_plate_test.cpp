@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <utility>
 
 #include "core/bed.h"
 #include "core/dem.h"
@@ -123,6 +125,41 @@ TEST(EnergyTest, ElasticFrictionlessBeadsKeepTheirEnergy) {
   EXPECT_LT(worst, 1e-3);
   EXPECT_GT(checks, 1000);
   EXPECT_GT(s.neighbours().builds(), contacts) << "the beads should have moved and collided";
+}
+
+// A step is a whole velocity-Verlet step whenever the beads are looked at (the fixed path makes its last
+// half kick with the next step's first, or at a look): a bead falling freely has v = −g t after any
+// number of steps, and a vibrated bed looked at after every step runs bit for bit as one never looked at.
+TEST(VelocityVerletTest, EveryLookAtTheBeadsSeesTheWholeStep) {
+  {
+    const RigConfig c = quiet_rig();
+    DemSystem s(c);
+    s.add_bead(0, 0, 0.05, c.bead_radius());
+    for (int steps : {1, 2, 37, 1000}) {
+      DemSystem falling = s;
+      falling.run(steps);
+      const double t = steps * c.time_step;
+      EXPECT_NEAR(std::as_const(falling).beads().vz[0], -c.gravity * t, 1e-12) << steps << " steps";
+      EXPECT_NEAR(falling.kinetic_energy(), 0.5 * falling.beads().mass[0] * std::pow(c.gravity * t, 2), 1e-18)
+          << steps << " steps";
+    }
+  }
+  const RigConfig c = testing::bed_rig(8e-3, 0.3);  // (a bed of many contacts: in free flight under
+  DemSystem looked(c);                               // gravity alone, other sums often round alike)
+  build_settled_bed(looked, c);
+  looked.run(20000);  // beads in flight, on the plate, on each other
+  DemSystem blind = looked;
+  double seen = 0;
+  for (int k = 0; k < 5000; ++k) {
+    looked.step();
+    seen += std::as_const(looked).beads().vz[k % looked.beads().size()] + looked.rms_speed();
+    blind.step();
+  }
+  EXPECT_TRUE(std::isfinite(seen));
+  std::ostringstream a, b;
+  looked.save(a);
+  blind.save(b);
+  EXPECT_EQ(a.str(), b.str()) << "a look between steps changed the run";
 }
 
 // A drive applied between steps acts from its t0 on and disturbs nothing before: the run of a
