@@ -202,8 +202,8 @@ __attribute__((noinline)) void side_wall_lanes(
   }
 }
 
-// F += q E. (Its pointers as a function's restrict parameters: GCC ignores restrict on a member function's
-// locals, and took this loop one bead at a time, reloading q after every store, perf.)
+// F += q E. (Its pointers as a function's restrict parameters: with them as restrict locals of the member
+// function, GCC took this loop one bead at a time, reloading q after every store; the disassembly.)
 void add_charge_forces(std::size_t n, const double* __restrict q, const double* __restrict ex,
                        const double* __restrict ey, const double* __restrict ez, double* __restrict fx,
                        double* __restrict fy, double* __restrict fz) {
