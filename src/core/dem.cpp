@@ -81,6 +81,10 @@ void DemSystem::set_time(double t) {
 namespace {
 
 // v += (h/2) F/m and ω += (h/2) T/I, then (drift) x += h v. Flat arrays, no aliasing: vectorised.
+// kKicks 2: the last step's second half kick and this step's first, both with the forces F(t), one after the
+// other in one pass: each addition as one kick makes it, so the same bits as two kicks, at half the loads
+// and stores.
+template <int kKicks>
 void kick(std::size_t n, double half, double* __restrict vx, double* __restrict vy, double* __restrict vz,
           double* __restrict wx, double* __restrict wy, double* __restrict wz, const double* __restrict fx,
           const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
@@ -88,38 +92,14 @@ void kick(std::size_t n, double half, double* __restrict vx, double* __restrict 
           const double* __restrict inv_inertia) {
   for (std::size_t i = 0; i < n; ++i) {
     const double a = half * inv_mass[i], b = half * inv_inertia[i];
-    vx[i] += a * fx[i];
-    vy[i] += a * fy[i];
-    vz[i] += a * fz[i];
-    wx[i] += b * tx[i];
-    wy[i] += b * ty[i];
-    wz[i] += b * tz[i];
-  }
-}
-
-// Two half kicks in one pass: the last step's second and this step's first, both with the forces F(t)
-// (v += (h/2) F/m, then again; ω likewise), each addition as kick() makes it, so that the result is
-// kick() twice bit for bit, at half the loads and stores.
-void kick_twice(std::size_t n, double half, double* __restrict vx, double* __restrict vy, double* __restrict vz,
-                double* __restrict wx, double* __restrict wy, double* __restrict wz, const double* __restrict fx,
-                const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
-                const double* __restrict ty, const double* __restrict tz, const double* __restrict inv_mass,
-                const double* __restrict inv_inertia) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = half * inv_mass[i], b = half * inv_inertia[i];
-    double ux = vx[i], uy = vy[i], uz = vz[i], sx = wx[i], sy = wy[i], sz = wz[i];
-    ux += a * fx[i];
-    uy += a * fy[i];
-    uz += a * fz[i];
-    sx += b * tx[i];
-    sy += b * ty[i];
-    sz += b * tz[i];
-    vx[i] = ux + a * fx[i];
-    vy[i] = uy + a * fy[i];
-    vz[i] = uz + a * fz[i];
-    wx[i] = sx + b * tx[i];
-    wy[i] = sy + b * ty[i];
-    wz[i] = sz + b * tz[i];
+    for (int k = 0; k < kKicks; ++k) {
+      vx[i] += a * fx[i];
+      vy[i] += a * fy[i];
+      vz[i] += a * fz[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
   }
 }
 
@@ -272,13 +252,9 @@ void DemSystem::step_fixed() {
   }
   Beads& b = beads_;
   const double half = 0.5 * dt_;
-  if (kick_pending_)
-    kick_twice(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
-               b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(),
-               b.inv_inertia.data());
-  else
-    kick(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(), b.fx.data(),
-         b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
+  (kick_pending_ ? kick<2> : kick<1>)(n, half, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(),
+                                      b.wz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(),
+                                      b.tz.data(), b.inv_mass.data(), b.inv_inertia.data());
   kick_pending_ = false;
   survey_ = drift(n, dt_, b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data());
   ++steps_;
@@ -293,9 +269,9 @@ void DemSystem::step_fixed() {
 void DemSystem::settle_kick() const {
   if (!kick_pending_) return;
   Beads& b = beads_;
-  kick(b.size(), 0.5 * dt_, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(),
-       b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(),
-       b.inv_inertia.data());
+  kick<1>(b.size(), 0.5 * dt_, b.vx.data(), b.vy.data(), b.vz.data(), b.wx.data(), b.wy.data(), b.wz.data(),
+          b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(), b.ty.data(), b.tz.data(), b.inv_mass.data(),
+          b.inv_inertia.data());
   kick_pending_ = false;
 }
 
