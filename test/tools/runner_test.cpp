@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -257,9 +259,15 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
   const std::string dir = temp_dir("kill");
   const std::string run_args = "--duration 3 --seed 4 --set charging.enabled=false --set bed.settle_time_max=0.2 "
                                "--checkpoint-every 0.1 --quiet";
+  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run(run_args + " --out " + dir + "/whole"), 0);
+  const int whole_ms = static_cast<int>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - started).count());
   const std::string whole = last_states(dir + "/whole/run.bag");
   ASSERT_FALSE(whole.empty());
+  // the kills' moments scale with this machine's speed: each attempt runs at most a sixth of the whole run's
+  // wall time, so that four kills come before its end (a faster core finished the run between kills)
+  const int window_ms = std::max(100, whole_ms / 6);
   std::srand(20261215);
   const std::string out = dir + "/killed";
   int kills = 0, resumes = 0;
@@ -271,9 +279,9 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
     resumes += !checkpoint.empty();
     const pid_t pid = start_run(args + " >/dev/null 2>&1");
     ASSERT_GE(pid, 0);
-    // a random moment: from 0.1 to 1.2 s of wall time (settling, vibrating, writing a checkpoint); the
-    // last kill, if none has yet come after a checkpoint, 0–0.3 s after the first one is written (on a
-    // slow or loaded machine 1.2 s may not reach it)
+    // a random moment: from 50 ms to 50 ms + window_ms of wall time (settling, vibrating, writing a
+    // checkpoint); the last kill, if none has yet come after a checkpoint, 0–0.3 s after the first one is
+    // written (on a slow or loaded machine the window may not reach it)
     int status = 0;
     bool ended = false;
     auto wait_for = [&](int ms, bool until_checkpoint) {
@@ -285,7 +293,7 @@ TEST(RunnerTest, RunKilledAtRandomMomentsAndResumedEndsInTheUninterruptedState) 
     };
     const bool after_checkpoint = kills == 3 && resumes == 0;
     if (after_checkpoint) wait_for(100000, true);
-    wait_for(kills >= 4 ? 100000 : after_checkpoint ? std::rand() % 300 : 100 + std::rand() % 1100, false);
+    wait_for(kills >= 4 ? 100000 : after_checkpoint ? std::rand() % 300 : 50 + std::rand() % window_ms, false);
     if (!ended) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
