@@ -9,6 +9,9 @@
 
 namespace tribo {
 
+// S = π R* δ (docs/model.md §5), m²: the contact area of radius factor R* (m) at overlap δ (m)
+inline double contact_area(double area_radius, double overlap) { return M_PI * area_radius * overlap; }
+
 struct Contact {
   double nx = 0, ny = 0, nz = 1;  // n̂, unit normal from bead i toward the other body
   double overlap = 0;             // δ, m
@@ -20,7 +23,7 @@ struct Contact {
   double rvx = 0, rvy = 0, rvz = 0;  // m/s, velocity of i's contact point relative to the other body's
 
   // S = π R* δ (docs/model.md §5), m²
-  double area() const { return M_PI * area_radius * overlap; }
+  double area() const { return contact_area(area_radius, overlap); }
   // the normal approach speed, m/s (positive while the bodies close in)
   double approach_speed() const { return rvx * nx + rvy * ny + rvz * nz; }
   // the contact point c, m
@@ -58,6 +61,26 @@ inline Contact bead_contact(const Beads& b, int i, int j, double dx, double dy, 
 
 // The pieces of a bead's wall contact that wall_contact and DemSystem's side-wall lanes share, each product
 // fused as written, so that both give the same bits:
+// a bead of radius R_i at (x, y) against the side wall of radius R (m): the normal n̂ = (x, y, 0)/r toward the
+// wall, and its overlap δ = r + R_i − R (m) where its centre is beyond R − R_i (`near`), else −1. Everything is
+// computed for every bead, then selected: branch-free for the lanes, which test near & (reached > 0) (on the
+// select's result, GCC 12 does not vectorise the loop)
+struct SideWallGeometry {
+  bool near;
+  double reached, overlap, nx, ny;
+  bool touches() const { return near & (reached > 0); }
+};
+inline SideWallGeometry side_wall_geometry(double x, double y, double bead_radius, double box_radius) {
+  SideWallGeometry g;
+  const double reach = box_radius - bead_radius, r2 = x * x + y * y;
+  const double r = std::sqrt(r2), inv_r = 1.0 / r;
+  g.near = r2 > reach * reach;
+  g.reached = r + bead_radius - box_radius;
+  g.overlap = g.near ? g.reached : -1;
+  g.nx = x * inv_r;
+  g.ny = y * inv_r;
+  return g;
+}
 // |c − x_i| = R_i − δ/2 (m)
 inline double wall_contact_distance(double bead_radius, double overlap) { return std::fma(-0.5, overlap, bead_radius); }
 // R_eff of the law against a wall of curvature radius `wall_radius` (0: flat, R_i; else R_i R_w/(R_i + R_w)), m:

@@ -133,13 +133,10 @@ __attribute__((noinline)) void side_wall_lanes(
   for (int k = 0; k < count; ++k) {
     const ContactConstants c{youngs, shear, alpha, friction};
     const ChargingLaw law{tunnelling, relaxation_fraction, law_step};
-    // the geometry (wall_contacts' pass 1 and the side wall's in pass 2)
-    const double ri = rad[k], reach = box_radius - ri, r2 = x[k] * x[k] + y[k] * y[k];
-    const bool inside = r2 > reach * reach;
-    const double r = std::sqrt(r2), inv_r = 1.0 / r;
-    const double reached = r + ri - box_radius;  // (computed for every bead, then the select)
-    const double overlap = inside ? reached : -1;
-    const double nx = x[k] * inv_r, ny = y[k] * inv_r, nz = 0;
+    // the geometry, as wall_contacts' pass 2 takes it
+    const double ri = rad[k], nz = 0;
+    const SideWallGeometry g = side_wall_geometry(x[k], y[k], ri, box_radius);
+    const double overlap = g.overlap, nx = g.nx, ny = g.ny;
     // wall_contact's
     double rvx, rvy, rvz;
     wall_point_velocity(ri, vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], nx, ny, nz, wall_velocity, rvx, rvy, rvz);
@@ -150,12 +147,12 @@ __attribute__((noinline)) void side_wall_lanes(
         hertz_mindlin(overlap, nx, ny, nz, rvx, rvy, rvz, radius_eff, mass[k], c, dt, spring_x, spring_y, spring_z);
     // the episode: touching, ended (its spring and area forgotten), or neither
     const double area_before = area[k];
-    const bool touches = inside & (reached > 0);  // overlap > 0, both comparisons made (a select, not a branch)
+    const bool touches = g.touches();  // overlap > 0
     const bool ended = !touches & (area_before != 0);
     sx[k] = touches ? spring_x : (ended ? 0.0 : sx[k]);
     sy[k] = touches ? spring_y : (ended ? 0.0 : sy[k]);
     sz[k] = touches ? spring_z : (ended ? 0.0 : sz[k]);
-    const double area_now = M_PI * (2 * ri) * overlap;  // Contact::area, R* = 2 R_i
+    const double area_now = contact_area(2 * ri, overlap);  // a wall's R* = 2 R_i (set_wall_contact_extent)
     area[k] = touches ? area_now : (ended ? 0.0 : area_before);
     const double grown = touches ? area_now - area_before : 0.0;
     touching[k] = touches ? 1.0 : 0.0;
@@ -471,10 +468,9 @@ void DemSystem::wall_contacts(const int* which, int count) {
     nx = 0; ny = 0; nz = -1;
   });
   touch(kSideWall, on_side, side_count, [&](int i, double& overlap, double& nx, double& ny, double& nz) {
-    const double ri = rad[i], reach = box_radius - ri, r2 = x[i] * x[i] + y[i] * y[i];
-    const double r = std::sqrt(r2), inv_r = 1.0 / r;
-    overlap = r2 > reach * reach ? r + ri - box_radius : -1;
-    nx = x[i] * inv_r; ny = y[i] * inv_r; nz = 0;
+    const SideWallGeometry g = side_wall_geometry(x[i], y[i], rad[i], box_radius);
+    overlap = g.overlap;
+    nx = g.nx; ny = g.ny; nz = 0;
   });
   touch(kLid, on_lid, lid_count, [&](int i, double& overlap, double& nx, double& ny, double& nz) {
     overlap = lid_enabled ? z[i] + rad[i] - lid_z : -1;
