@@ -113,15 +113,17 @@ TEST(ChargingTest, ChargeIsConservedInAVibratedChargingBed) {
   EXPECT_GT(s.bead_charge(), 0.0);
 }
 
-TEST(ChargingTest, TheSideWallInLanesGivesTheContactByContactBits) {
-  // DemSystem meets the side wall with every bead side by side once a quarter of the bed or more are its
-  // candidates (a charged bed presses its beads on it): the same contacts must come out as contact by
-  // contact, bit for bit, forces, torques, springs, areas, charges moved, the wall's account and the counts.
-  // The 1 g bed (95 beads: whole vector widths and a padded tile of 7) settled, then 40 of its beads put on
-  // the side wall in a ring above the others, overlapping it by 0–0.2 µm, moving and spinning, the bed
-  // charged, and shaken for 5 ms on the one path and on the other, the lanes taking the steps where enough
-  // beads are on the wall.
+// DemSystem meets the side wall with every bead side by side once a quarter of the bed or more are its
+// candidates (a charged bed presses its beads on it): the same contacts must come out as contact by
+// contact, bit for bit, forces, torques, springs, areas, charges moved, the wall's account and the counts.
+// The 1 g bed (95 beads: whole vector widths and a padded tile of 7) settled, then 40 of its beads put on
+// the side wall in a ring above the others, overlapping it by 0–0.2 µm, moving and spinning, the bed
+// charged, and shaken for 5 ms on the one path and on the other, the lanes taking the steps where enough
+// beads are on the wall. `side_wall_contact_radius`: the wall's curvature in the law (0 flat, the default;
+// the lanes have a body for each).
+void check_side_wall_lanes(double side_wall_contact_radius) {
   RigConfig c = testing::bed_rig(1e-3, 0.3, true);
+  c.side_wall_contact_radius = side_wall_contact_radius;
   DemSystem bed(c), lanes(c), one_by_one(c);
   build_settled_bed(bed, c);
   {
@@ -166,7 +168,13 @@ TEST(ChargingTest, TheSideWallInLanesGivesTheContactByContactBits) {
   EXPECT_GT(lanes.collisions().count[side], before.count[side] + 40);
   EXPECT_NE(lanes.collisions().transferred[side], before.transferred[side]);
   EXPECT_NE(lanes.wall_charge()[kSideWall], 0.0);
-  RecordProperty("lane_steps", std::to_string(lanes.side_wall_lane_steps()));
+  ::testing::Test::RecordProperty("lane_steps", std::to_string(lanes.side_wall_lane_steps()));
+}
+
+TEST(ChargingTest, TheSideWallInLanesGivesTheContactByContactBits) { check_side_wall_lanes(0.0); }
+
+TEST(ChargingTest, TheCurvedSideWallInLanesGivesTheContactByContactBits) {
+  check_side_wall_lanes(-0.025);  // LAMMPS's zcylinder of the 1 g bed's cup, as the cross-check takes it
 }
 
 // The worst RMS relative error of the production field against the direct sum at the same instant
